@@ -5,6 +5,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace glossa::fem {
 
 bool SparseCholeskyOptions::is_valid(std::string* why) const {
@@ -105,6 +109,37 @@ struct SparseCholesky::Impl {
   Impl& operator=(const Impl&) = delete;
 };
 
+namespace {
+
+// Serialises the OpenMP regions CHOLMOD opens on the calling thread while it lives: with
+// max-active-levels 0 no parallel region is active, so `num_threads(4)` inside CHOLMOD runs on one
+// thread. The ICV belongs to the calling thread's data environment, so other threads are unaffected.
+class SerialOpenMpScope {
+ public:
+  explicit SerialOpenMpScope(bool enabled) {
+#ifdef _OPENMP
+    if (enabled) {
+      saved_ = omp_get_max_active_levels();
+      omp_set_max_active_levels(0);
+    }
+#else
+    (void)enabled;
+#endif
+  }
+  ~SerialOpenMpScope() {
+#ifdef _OPENMP
+    if (saved_ >= 0) omp_set_max_active_levels(saved_);
+#endif
+  }
+  SerialOpenMpScope(const SerialOpenMpScope&) = delete;
+  SerialOpenMpScope& operator=(const SerialOpenMpScope&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+}  // namespace
+
 SparseCholesky::SparseCholesky(const SparseCholeskyOptions& options)
     : impl_(std::make_unique<Impl>(options.supernodal)), options_(options) {}
 SparseCholesky::~SparseCholesky() = default;
@@ -149,6 +184,7 @@ FactorizationStatus SparseCholesky::factorize(const Eigen::SparseMatrix<double>&
   if (A.rows() != rows_) {
     throw std::invalid_argument("SparseCholesky::factorize: matrix size differs from the analysed one");
   }
+  const SerialOpenMpScope serial(!options_.cholmod_openmp);
   cholmod_sparse s = view(A);
   im.use_ldlt = false;
   im.llt_common.status = CHOLMOD_OK;

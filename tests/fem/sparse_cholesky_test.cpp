@@ -5,6 +5,10 @@
 #include <Eigen/Dense>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace glossa::fem {
 namespace {
 
@@ -42,6 +46,50 @@ TEST(SparseCholesky, SolvesPositiveDefiniteAndReusesAnalysis) {
   chol.solve(B, X);
   EXPECT_LT((A * X - B).norm(), 1e-12 * B.norm());
   EXPECT_GT(chol.factor_nonzeros(), 0);
+}
+
+// 7-point Laplacian on an n³ grid: supernodes large enough for CHOLMOD's OpenMP regions to run.
+Eigen::SparseMatrix<double> grid_laplacian(int n) {
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [n](int i, int j, int k) { return (k * n + j) * n + i; };
+  for (int k = 0; k < n; ++k) {
+    for (int j = 0; j < n; ++j) {
+      for (int i = 0; i < n; ++i) {
+        t.emplace_back(id(i, j, k), id(i, j, k), 6.1);
+        if (i + 1 < n) t.emplace_back(id(i, j, k), id(i + 1, j, k), -1.0);
+        if (j + 1 < n) t.emplace_back(id(i, j, k), id(i, j + 1, k), -1.0);
+        if (k + 1 < n) t.emplace_back(id(i, j, k), id(i, j, k + 1), -1.0);
+      }
+    }
+  }
+  Eigen::SparseMatrix<double> U(n * n * n, n * n * n);
+  U.setFromTriplets(t.begin(), t.end());
+  Eigen::SparseMatrix<double> A = U.selfadjointView<Eigen::Upper>();
+  A.makeCompressed();
+  return A;
+}
+
+TEST(SparseCholesky, SerialisedCholmodThreadsGiveTheSameSolution) {
+  const Eigen::SparseMatrix<double> A = grid_laplacian(14);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 1.0);
+#ifdef _OPENMP
+  const int levels_before = omp_get_max_active_levels();
+#endif
+  Eigen::VectorXd x_serial, x_threaded;
+  for (bool threaded : {false, true}) {
+    SparseCholeskyOptions options;
+    options.cholmod_openmp = threaded;
+    SparseCholesky chol(options);
+    chol.analyze(A);
+    ASSERT_EQ(chol.factorize(A), FactorizationStatus::kPositiveDefinite);
+    chol.solve(b, threaded ? x_threaded : x_serial);
+  }
+  EXPECT_LT((A * x_serial - b).norm(), 1e-12 * b.norm());
+  // The threaded regions only scatter independent columns: the factor is the same to rounding.
+  EXPECT_LT((x_serial - x_threaded).norm(), 1e-13 * x_serial.norm());
+#ifdef _OPENMP
+  EXPECT_EQ(omp_get_max_active_levels(), levels_before);  // the caller's setting is restored
+#endif
 }
 
 TEST(SparseCholesky, IndefiniteFallsBackToLdlt) {

@@ -18,6 +18,11 @@ struct SparseCholeskyOptions {
   bool allow_indefinite = true;
   /// Use CHOLMOD's supernodal LLᵀ (fastest for 3D meshes) rather than simplicial.
   bool supernodal = true;
+  /// Let CHOLMOD's own OpenMP regions run with the thread count compiled into it (4 in Debian 12's
+  /// CHOLMOD 3, whatever OMP_NUM_THREADS says). Off by default: for meshes of a few thousand nodes those
+  /// regions are far too short to pay for their threads (on 2 cores a tongue factorisation took 46 ms
+  /// with them and 8 ms without). Dense kernels still use whatever threads the BLAS library has.
+  bool cholmod_openmp = false;
 
   /// Always true: every combination is valid. Present for the uniform Options interface.
   bool is_valid(std::string* why) const;
