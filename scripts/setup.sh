@@ -8,7 +8,7 @@ set -euo pipefail
 
 GLOSSA_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # libopenblas0-serial becomes the system libblas.so.3 (Debian alternatives): CHOLMOD's supernodal kernels
-# are dense BLAS calls, 2-3x faster than with the reference BLAS; the serial build because the solvers are
+# are dense BLAS calls, 4-5x faster than with the reference BLAS; the serial build because the solvers are
 # single-threaded by design and a threaded BLAS oversubscribes the cores for these small blocks.
 GLOSSA_PACKAGES=(g++ make cmake pkg-config libeigen3-dev libsuitesparse-dev libopenblas0-serial libceres-dev
   libfcl-dev libccd-dev libsndfile1-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format)
