@@ -8,15 +8,15 @@
 namespace glossa::fem {
 namespace {
 
-// Column k + 3l of a 9×9 tangent is the directional derivative dP[E_kl] with E_kl the unit matrix with
-// a one at (k, l); writing it as a 3×3 block keeps every material's tangent in the same form.
+// Column k + 3l of a 9×9 tangent is the directional derivative dP[E_kl], E_kl the unit matrix with a one
+// at (k, l). The materials write dP[E_kl] from k and l directly: with E_kl = e_k e_lᵀ every product with
+// E collapses to a row or a column (E_kl A = e_k A.row(l), A E_kl = A.col(k) e_lᵀ), which makes the
+// tangent several times cheaper than multiplying 3×3 matrices for each of the nine directions.
 template <typename Direction>
 void fill_tangent(Matrix9d& tangent, Direction&& dP) {
   for (int l = 0; l < 3; ++l) {
     for (int k = 0; k < 3; ++k) {
-      Eigen::Matrix3d E = Eigen::Matrix3d::Zero();
-      E(k, l) = 1.0;
-      const Eigen::Matrix3d column = dP(E);
+      const Eigen::Matrix3d column = dP(k, l);
       tangent.col(k + 3 * l) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(column.data());
     }
   }
@@ -79,8 +79,13 @@ void LinearMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoint& poi
   out.energy = s * (lame_.mu * eps.squaredNorm() + 0.5 * lame_.lambda * tr * tr);
   out.stress = s * (2.0 * lame_.mu * eps + lame_.lambda * tr * Eigen::Matrix3d::Identity());
   if (with_tangent) {
-    fill_tangent(out.tangent, [&](const Eigen::Matrix3d& E) -> Eigen::Matrix3d {
-      return s * (lame_.mu * (E + E.transpose()) + lame_.lambda * E.trace() * Eigen::Matrix3d::Identity());
+    fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
+      // μ (E + Eᵀ) + λ tr E I
+      Eigen::Matrix3d d = Eigen::Matrix3d::Zero();
+      d(k, l) += lame_.mu;
+      d(l, k) += lame_.mu;
+      if (k == l) d.diagonal().array() += lame_.lambda;
+      return s * d;
     });
   }
 }
@@ -103,20 +108,26 @@ void CorotatedLinearMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialP
   out.stress = s * (2.0 * mu * (F - R) + lambda * tr * R);
   if (!with_tangent) return;
   if (tangent_ == Tangent::kWarped) {
-    fill_tangent(out.tangent, [&](const Eigen::Matrix3d& E) -> Eigen::Matrix3d {
-      const Eigen::Matrix3d RtE = R.transpose() * E;
-      return s * (R * (mu * (RtE + RtE.transpose()) + lambda * RtE.trace() * I));
+    fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
+      // R (μ (RᵀE + EᵀR) + λ tr(RᵀE) I) = μ (E + R e_l R.row(k)) + λ R(k, l) R
+      Eigen::Matrix3d d = mu * R.col(l) * R.row(k) + lambda * R(k, l) * R;
+      d(k, l) += mu;
+      return s * d;
     });
     return;
   }
   // dR = R [ω]× with (tr S · I − S) ω = axial(Rᵀ dF − dFᵀ R): differentiate F = R S, whose skew part
   // gives [ω]× S + S [ω]× = [(tr S · I − S) ω]×.
   const Eigen::Matrix3d G = (S.trace() * I - S).inverse();
-  fill_tangent(out.tangent, [&](const Eigen::Matrix3d& E) -> Eigen::Matrix3d {
-    const Eigen::Matrix3d RtE = R.transpose() * E;
+  fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
+    // RᵀE has R.row(k)ᵀ as its column l and zeros elsewhere.
+    Eigen::Matrix3d RtE = Eigen::Matrix3d::Zero();
+    RtE.col(l) = R.row(k).transpose();
     const Eigen::Vector3d omega = G * axial(RtE - RtE.transpose());
     const Eigen::Matrix3d dR = R * skew(omega);
-    return s * (2.0 * mu * (E - dR) + lambda * RtE.trace() * R + lambda * tr * dR);
+    Eigen::Matrix3d d = -2.0 * mu * dR + lambda * R(k, l) * R + lambda * tr * dR;
+    d(k, l) += 2.0 * mu;
+    return s * d;
   });
 }
 
@@ -136,9 +147,11 @@ void NeoHookeanMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoint&
   out.energy = s * (0.5 * mu * (F.squaredNorm() - 3.0) - mu * lnJ + 0.5 * lambda * lnJ * lnJ);
   out.stress = s * (mu * (F - FinvT) + lambda * lnJ * FinvT);
   if (with_tangent) {
-    fill_tangent(out.tangent, [&](const Eigen::Matrix3d& E) -> Eigen::Matrix3d {
-      return s * (mu * E + (mu - lambda * lnJ) * FinvT * E.transpose() * FinvT +
-                  lambda * FinvT.cwiseProduct(E).sum() * FinvT);
+    fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
+      // μ E + (μ − λ ln J) F⁻ᵀ Eᵀ F⁻ᵀ + λ (F⁻ᵀ : E) F⁻ᵀ, with F⁻ᵀ Eᵀ F⁻ᵀ = F⁻ᵀ.col(l) F⁻ᵀ.row(k)
+      Eigen::Matrix3d d = (mu - lambda * lnJ) * FinvT.col(l) * FinvT.row(k) + lambda * FinvT(k, l) * FinvT;
+      d(k, l) += mu;
+      return s * d;
     });
   }
 }
@@ -187,19 +200,24 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
   const double W11 = 2.0 * c_.c20;
   const double W22 = 2.0 * c_.c02;
   const double W12 = c_.c11;
-  fill_tangent(out.tangent, [&](const Eigen::Matrix3d& E) -> Eigen::Matrix3d {
-    const double trFE = FinvT.cwiseProduct(E).sum();                // d(ln J)[E]
-    const Eigen::Matrix3d dFinvT = -FinvT * E.transpose() * FinvT;  // d(F⁻ᵀ)[E]
-    const double dI1 = 2.0 * F.cwiseProduct(E).sum();
-    const double dI2E = dI2.cwiseProduct(E).sum();
-    const Eigen::Matrix3d ddI2 =
-        2.0 * (dI1 * F + I1 * E - E * C - F * (E.transpose() * F + F.transpose() * E));
-    const Eigen::Matrix3d ddA =
-        -(2.0 / 3.0) * trFE * dA + g1 * (2.0 * E - (2.0 / 3.0) * (dI1 * FinvT + I1 * dFinvT));
+  const Eigen::Matrix3d B = F * F.transpose();
+  fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
+    const double trFE = FinvT(k, l);                              // d(ln J)[E] = F⁻ᵀ : E
+    const Eigen::Matrix3d dFinvT = -FinvT.col(l) * FinvT.row(k);  // d(F⁻ᵀ)[E] = −F⁻ᵀ Eᵀ F⁻ᵀ
+    const double dI1 = 2.0 * F(k, l);                             // 2 F : E
+    // d(∂I₂/∂F)[E] = 2 (dI₁ F + I₁ E − E C − F (EᵀF + FᵀE)), where E C puts C.row(l) in row k and
+    // F (EᵀF + FᵀE) = F.col(l) F.row(k) + (F Fᵀ).col(k) e_lᵀ.
+    Eigen::Matrix3d ddI2 = dI1 * F - F.col(l) * F.row(k);
+    ddI2.row(k) -= C.row(l);
+    ddI2.col(l) -= B.col(k);
+    ddI2(k, l) += I1;
+    ddI2 *= 2.0;
+    Eigen::Matrix3d ddA = -(2.0 / 3.0) * trFE * dA - g1 * (2.0 / 3.0) * (dI1 * FinvT + I1 * dFinvT);
+    ddA(k, l) += 2.0 * g1;
     const Eigen::Matrix3d ddB =
-        -(4.0 / 3.0) * trFE * dB + g2 * (ddI2 - (4.0 / 3.0) * (dI2E * FinvT + I2 * dFinvT));
-    const double da = dA.cwiseProduct(E).sum();
-    const double db = dB.cwiseProduct(E).sum();
+        -(4.0 / 3.0) * trFE * dB + g2 * (ddI2 - (4.0 / 3.0) * (dI2(k, l) * FinvT + I2 * dFinvT));
+    const double da = dA(k, l);
+    const double db = dB(k, l);
     const double dW1 = W11 * da + W12 * db;
     const double dW2 = W12 * da + W22 * db;
     return s * (W1 * ddA + W2 * ddB + dW1 * dA + dW2 * dB);

@@ -498,6 +498,26 @@ void add_volumetric_block(const Matrix38& c, int n, double alpha, double beta, M
   }
 }
 
+// Adds p Σ_q w_q (c_a c_bᵀ − c_b c_aᵀ) to the 3×3 blocks (a, b) of K: the geometric part U'(θ) ∂²v of the
+// mean-dilatation stiffness. The sum Σ_q w_q c c̃ᵀ over the points is one 24 × nq by nq × 24 product of
+// the flattened gradients (w_q = w J > 0), far cheaper than per-point outer products of every node pair.
+void add_dilatation_geometric_blocks(const std::array<Matrix38, kMaxPoints>& c,
+                                     const std::array<double, kMaxPoints>& w, int nq, int n, double p,
+                                     Matrix24& K) {
+  Eigen::Matrix<double, 3 * kMaxNodes, kMaxPoints> Z =
+      Eigen::Matrix<double, 3 * kMaxNodes, kMaxPoints>::Zero();
+  for (int q = 0; q < nq; ++q) {
+    Z.col(q).head(3 * n) = std::sqrt(w[q]) * Eigen::Map<const Vector24>(c[q].data()).head(3 * n);
+  }
+  const Matrix24 W = Z * Z.transpose();
+  for (int b = 0; b < n; ++b) {
+    for (int a = 0; a < n; ++a) {
+      K.block<3, 3>(3 * a, 3 * b) +=
+          p * (W.block<3, 3>(3 * a, 3 * b) - W.block<3, 3>(3 * a, 3 * b).transpose());
+    }
+  }
+}
+
 }  // namespace
 
 double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& f,
@@ -624,7 +644,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
           fe.leftCols(k.n) += p * dv.leftCols(k.n);
           if (tangent) {
             // K = U''/V ∂v ∂vᵀ + U' ∂²v, with ∂²v = Σ_q wJ (c_a c_bᵀ − c_b c_aᵀ).
-            for (int q = 0; q < k.nq; ++q) add_volumetric_block(cq[q], k.n, p * wj[q], p * wj[q], ke);
+            add_dilatation_geometric_blocks(cq, wj, k.nq, k.n, p, ke);
             const Eigen::Map<const Vector24> dvv(dv.data());
             const int nn = 3 * k.n;
             ke.topLeftCorner(nn, nn) += (kk / k.volume) * dvv.head(nn) * dvv.head(nn).transpose();
