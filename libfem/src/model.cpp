@@ -563,6 +563,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       MaterialResponse resp;
       Eigen::Matrix3d P;
       Matrix9d C;
+      Matrix24 kdev;  // deviatoric tangent, blocks a ≤ b only
+      if (tangent) kdev.setZero();
       double energy = 0.0;
       for (int q = 0; q < k.nq; ++q) {
         const Matrix38& g = k.grad[q];
@@ -611,13 +613,15 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
               T.col(3 * b + c) = wq * (C.col(c) * g(0, b) + C.col(c + 3) * g(1, b) + C.col(c + 6) * g(2, b));
             }
           }
-          // Column-major friendly: K(3a + i, col) = Σ_j ∇N_aj T(i + 3j, col).
+          // Column-major friendly: K(3a + i, col) = Σ_j ∇N_aj T(i + 3j, col). Hyperelastic tangents have
+          // major symmetry, so only the blocks a ≤ b are summed here and mirrored once per element.
           for (int col = 0; col < 3 * k.n; ++col) {
             const Eigen::Vector3d t0 = T.block<3, 1>(0, col);
             const Eigen::Vector3d t1 = T.block<3, 1>(3, col);
             const Eigen::Vector3d t2 = T.block<3, 1>(6, col);
-            for (int a = 0; a < k.n; ++a)
-              ke.block<3, 1>(3 * a, col) += g(0, a) * t0 + g(1, a) * t1 + g(2, a) * t2;
+            const int b = col / 3;
+            for (int a = 0; a <= b; ++a)
+              kdev.block<3, 1>(3 * a, col) += g(0, a) * t0 + g(1, a) * t1 + g(2, a) * t2;
           }
         }
         if (vol_p != 0.0 || vol_k != 0.0) {
@@ -626,6 +630,15 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         }
       }
       if (w.bad_point[e] >= 0) continue;
+      if (tangent) {
+        for (int b = 0; b < k.n; ++b) {
+          ke.block<3, 3>(3 * b, 3 * b) += kdev.block<3, 3>(3 * b, 3 * b);
+          for (int a = 0; a < b; ++a) {
+            ke.block<3, 3>(3 * a, 3 * b) += kdev.block<3, 3>(3 * a, 3 * b);
+            ke.block<3, 3>(3 * b, 3 * a) += kdev.block<3, 3>(3 * a, 3 * b).transpose();
+          }
+        }
+      }
       if (mean && k.split_volume) {
         const double theta = v_cur / k.volume;
         double p = 0.0;
