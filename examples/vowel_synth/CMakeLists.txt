@@ -1,6 +1,15 @@
 # glossa-vowel-synth: muscle activations -> tongue FEM -> airway -> area function -> sound (issue 9).
-add_executable(glossa-vowel-synth main.cpp vowel_model.cpp fit.cpp outputs.cpp)
-target_link_libraries(glossa-vowel-synth PRIVATE glossa::vocal_tract glossa::acoustics glossa::inverse)
+# Everything but main.cpp goes into a static library so that the tests (tests/examples) can call the
+# sequence, spectrogram and model code directly.
+file(GLOB vowel_synth_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+list(REMOVE_ITEM vowel_synth_sources "${CMAKE_CURRENT_SOURCE_DIR}/main.cpp")
+add_library(glossa_vowel_synth_core STATIC ${vowel_synth_sources})
+target_include_directories(glossa_vowel_synth_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(glossa_vowel_synth_core PUBLIC glossa::vocal_tract glossa::acoustics glossa::inverse)
+glossa_set_warnings(glossa_vowel_synth_core)
+
+add_executable(glossa-vowel-synth main.cpp)
+target_link_libraries(glossa-vowel-synth PRIVATE glossa_vowel_synth_core)
 glossa_set_warnings(glossa-vowel-synth)
 install(TARGETS glossa-vowel-synth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -8,12 +8,16 @@
 //   glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE] [--jaw-angle RAD]
 //                      [--lip-aperture M] [--lip-protrusion M] [--f0 HZ] [--lung-pressure PA]
 //                      [--duration S] [--no-fit] [--model default] [--check]
+//                      [--sequence V:S[,V:S...]] [--transition S] [--fem-step S]
 //
 // With no arguments: the four vowels of seed 000 Table 1 (schwa, U, a, I), each with the Table 1
 // activations (jaw and lips at rest) and with fitted activations, written into vowels-out/.
 // Outputs per vowel and source: <name>.wav / <name>_area.csv / <name>.vtu (Table 1 or --activations)
 // and <name>_fit.wav / <name>_fit_area.csv / <name>_fit.vtu (fitted); then formants.csv,
 // vowel_chart.svg, area_functions.svg and report.md.
+// With --sequence "a:0.3,I:0.3" the static vowels are those of the sequence (plus any --vowel), and a
+// sixth stage runs the dynamic utterance (sequence.hpp) on their postures (fitted unless --no-fit):
+// sequence.wav, sequence_areas.csv, sequence_formants.csv, sequence_spectrogram.svg and sequence.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,6 +38,8 @@
 #include "glossa/acoustics/wav.hpp"
 #include "glossa/fem/mesh_io.hpp"
 #include "outputs.hpp"
+#include "sequence.hpp"
+#include "sequence_outputs.hpp"
 #include "vowel_model.hpp"
 
 namespace {
@@ -54,6 +60,8 @@ struct Arguments {
   double duration = 1.0;
   bool fit = true;
   bool check = false;
+  std::vector<SequenceItem> sequence;  // empty: static vowels only
+  SequenceOptions sequence_options;
 };
 
 void usage() {
@@ -62,7 +70,11 @@ void usage() {
       "usage: glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE]\n"
       "         [--jaw-angle RAD] [--lip-aperture M] [--lip-protrusion M] [--f0 HZ]\n"
       "         [--lung-pressure PA] [--duration S] [--no-fit] [--model default] [--check]\n"
-      "vowels: schwa U a I (default all); FILE: 'muscle value' lines (GGA ... VERT, activation 0..1)\n");
+      "         [--sequence V:S[,V:S...]] [--transition S] [--fem-step S]\n"
+      "vowels: schwa U a I (default all); FILE: 'muscle value' lines (GGA ... VERT, activation 0..1)\n"
+      "--sequence \"a:0.3,I:0.3\": dynamic utterance (vowel:seconds items); --transition: width of the\n"
+      "  raised-cosine posture ramps (default 0.08 s); --fem-step: dynamic FEM time step (default 0.005 "
+      "s)\n");
 }
 
 double number(const std::string& flag, const std::string& text) {
@@ -131,7 +143,15 @@ Arguments parse(int argc, char** argv) {
             "--model: only 'default' (the embedded vocal tract) is available in this build");
       }
     } else if (flag == "--sequence") {
-      throw std::invalid_argument("--sequence is not available in this build (static vowels only)");
+      a.sequence = parse_sequence(value());
+    } else if (flag == "--transition") {
+      a.sequence_options.transition = number(flag, value());
+      if (!(a.sequence_options.transition >= 0.0 && a.sequence_options.transition <= 1.0))
+        throw std::invalid_argument("--transition must be in [0, 1] s");
+    } else if (flag == "--fem-step") {
+      a.sequence_options.fem_step = number(flag, value());
+      if (!(a.sequence_options.fem_step >= 1e-4 && a.sequence_options.fem_step <= 0.02))
+        throw std::invalid_argument("--fem-step must be in [0.0001, 0.02] s");
     } else if (flag == "--check") {
       a.check = true;
     } else if (flag == "--help" || flag == "-h") {
@@ -139,6 +159,17 @@ Arguments parse(int argc, char** argv) {
       std::exit(0);
     } else {
       throw std::invalid_argument("unknown option " + flag);
+    }
+  }
+  if (!a.sequence.empty()) {
+    if (!a.activations_file.empty()) {
+      throw std::invalid_argument(
+          "--activations cannot be combined with --sequence (every vowel would get the same posture)");
+    }
+    // The static stages solve every vowel of the sequence: their postures drive it.
+    for (const SequenceItem& item : a.sequence) {
+      if (std::find(a.vowels.begin(), a.vowels.end(), item.vowel) == a.vowels.end())
+        a.vowels.push_back(item.vowel);
     }
   }
   if (a.vowels.empty()) {
@@ -280,15 +311,73 @@ double tension_for_f0(double f0, double lung_pressure) {
   return q;
 }
 
+/// The dynamic utterance of --sequence on the postures of `outcomes` (stage 6).
+std::vector<std::string> run_sequence_stage(VowelModel& model, const Arguments& args, double tension,
+                                            const std::vector<VowelOutcome>& outcomes,
+                                            const std::string& source) {
+  // Each item takes the posture (and the first item also the static equilibrium) that the static stages
+  // reported for its vowel and source: the same solve from rest, not a new one.
+  std::vector<Posture> postures;
+  std::vector<const VowelOutcome*> statics;
+  for (const SequenceItem& item : args.sequence) {
+    const auto it = std::find_if(outcomes.begin(), outcomes.end(), [&](const VowelOutcome& o) {
+      return o.vowel.name == item.vowel && o.source == source;
+    });
+    if (it == outcomes.end()) throw std::logic_error("sequence: no " + source + " outcome of " + item.vowel);
+    postures.push_back(it->posture);
+    statics.push_back(&*it);
+  }
+  const PostureSchedule schedule(args.sequence, postures, args.sequence_options.transition);
+  SequenceOptions options = args.sequence_options;
+  options.synthesis.lung_pressure = args.lung_pressure;
+  options.synthesis.tension = tension;
+  const int steps = static_cast<int>(std::ceil(schedule.duration() / options.fem_step - 1e-9));
+  std::printf(
+      "      %zu items, %.3f s, %s postures, FEM step %.1f ms (%d steps), ramps %.0f ms, "
+      "activation dynamics %s\n",
+      args.sequence.size(), schedule.duration(), source.c_str(), 1e3 * options.fem_step, steps,
+      1e3 * options.transition, options.activation_dynamics ? "Thelen 2003" : "off");
+  const auto start = std::chrono::steady_clock::now();
+  int reported = 0;
+  const SequenceResult result =
+      run_sequence(model, schedule, statics.front()->forward, options, [&](int done, int total, double t) {
+        const int decile = 10 * done / total;
+        if (decile > reported || done == total) {
+          reported = decile;
+          std::printf("      t = %.3f s (%d/%d FEM steps, %.1f s)\n", t, done, total, seconds_since(start));
+          std::fflush(stdout);
+        }
+      });
+  std::printf("      %s\n", result.summary.brief_report().c_str());
+  if (!result.summary.success()) throw std::runtime_error(result.summary.brief_report());
+  std::vector<Eigen::Vector3d> reference;
+  for (const VowelOutcome* o : statics) {
+    const auto& f = o->forward.formants.frequencies;
+    reference.emplace_back(f[0], f[1], f[2]);
+  }
+  const double written = write_sequence_outputs(args.out, schedule, result, reference, source);
+  std::printf(
+      "      sequence.wav, sequence_areas.csv, sequence_formants.csv, sequence_spectrogram.svg, "
+      "sequence.md (%.2f s)\n",
+      written);
+  const Eigen::RowVectorXd f_start = result.formants.row(0);
+  const Eigen::RowVectorXd f_end = result.formants.row(result.formants.rows() - 1);
+  std::printf("      formants start F1 %.0f F2 %.0f F3 %.0f Hz -> end F1 %.0f F2 %.0f F3 %.0f Hz\n",
+              f_start[0], f_start[1], f_start[2], f_end[0], f_end[1], f_end[2]);
+  if (!args.check) return {};
+  return check_sequence(args.out, schedule, reference);
+}
+
 int run(const Arguments& args) {
   const auto total_start = std::chrono::steady_clock::now();
+  const int stages = args.sequence.empty() ? 5 : 6;
   std::filesystem::create_directories(args.out);
   StageTimes times;
   // Read inputs before the expensive build so that a bad file fails at once.
   Eigen::VectorXd file_activations;
   if (!args.activations_file.empty()) file_activations = read_activations(args.activations_file);
 
-  std::printf("[1/5] building the embedded vocal tract and tongue simulation ...\n");
+  std::printf("[1/%d] building the embedded vocal tract and tongue simulation ...\n", stages);
   VowelModel model;
   times.build = model.build_seconds();
   std::printf("      %d hex elements, %d nodes, %zu muscle bundles, airway %d rings %.2f cm (%.2f s)\n",
@@ -306,7 +395,7 @@ int run(const Arguments& args) {
 
   const std::string first_source = args.activations_file.empty() ? "table1" : "file";
 
-  std::printf("[2/5] %s activations (jaw %.3f rad, lips %.1f mm open, %.1f mm protruded)\n",
+  std::printf("[2/%d] %s activations (jaw %.3f rad, lips %.1f mm open, %.1f mm protruded)\n", stages,
               first_source.c_str(), args.jaw_angle, 1e3 * args.lip_aperture, 1e3 * args.lip_protrusion);
   std::vector<VowelOutcome> outcomes;
   for (const std::string& name : args.vowels) {
@@ -321,7 +410,8 @@ int run(const Arguments& args) {
 
   FitReport fit_report;
   if (args.fit) {
-    std::printf("[3/5] fitting activations, jaw and lips to Peterson & Barney (libinverse, Ceres) ...\n");
+    std::printf("[3/%d] fitting activations, jaw and lips to Peterson & Barney (libinverse, Ceres) ...\n",
+                stages);
     auto start = std::chrono::steady_clock::now();
     PostureFitter fitter(model);
     fit_report.surrogate_seconds = fitter.surrogate_seconds();
@@ -336,33 +426,44 @@ int run(const Arguments& args) {
       fit_report.vowels.push_back(fv);
     }
     times.fit = seconds_since(start);
-    std::printf("[4/5] synthesizing the fitted vowels ...\n");
+    std::printf("[4/%d] synthesizing the fitted vowels ...\n", stages);
     for (const FittedVowel& fv : fit_report.vowels) {
       outcomes.push_back(
           produce(model, vowel(fv.vowel), "fitted", fv.posture, fv.vowel + "_fit", args, tension, times));
     }
   } else {
-    std::printf("[3/5] fit skipped (--no-fit)\n[4/5] -\n");
+    std::printf("[3/%d] fit skipped (--no-fit)\n[4/%d] -\n", stages, stages);
   }
 
-  std::printf("[5/5] writing formants.csv, vowel_chart.svg, area_functions.svg, report.md ...\n");
+  std::printf("[5/%d] writing formants.csv, vowel_chart.svg, area_functions.svg, report.md ...\n", stages);
   const auto start = std::chrono::steady_clock::now();
   write_formants_csv(args.out + "/formants.csv", outcomes);
   write_vowel_chart_svg(args.out + "/vowel_chart.svg", outcomes);
   write_area_plot_svg(args.out + "/area_functions.svg", outcomes);
   times.output += seconds_since(start);
+  std::vector<std::string> sequence_problems;
+  double sequence_seconds = 0.0;
+  if (!args.sequence.empty()) {
+    std::printf("[6/6] dynamic utterance (--sequence) ...\n");
+    const auto sequence_start = std::chrono::steady_clock::now();
+    sequence_problems =
+        run_sequence_stage(model, args, tension, outcomes, args.fit ? "fitted" : first_source);
+    sequence_seconds = seconds_since(sequence_start);
+  }
   times.total = seconds_since(total_start);
   write_report_md(args.out + "/report.md", outcomes, fit_report, times);
   std::printf(
       "times [s]: build %.2f | FEM %.2f | airway %.2f | formants %.2f | fit %.2f | synthesis+LPC %.2f | "
-      "files %.2f | total %.2f\n",
+      "files %.2f | sequence %.2f | total %.2f\n",
       times.build, times.fem, times.airway, times.acoustics, times.fit, times.synthesis, times.output,
-      times.total);
+      sequence_seconds, times.total);
   if (args.check) {
-    const std::vector<std::string> problems = check_outcomes(args.out, outcomes);
+    std::vector<std::string> problems = check_outcomes(args.out, outcomes);
+    problems.insert(problems.end(), sequence_problems.begin(), sequence_problems.end());
     for (const std::string& p : problems) std::fprintf(stderr, "check failed: %s\n", p.c_str());
     if (!problems.empty()) return 2;
-    std::printf("check: all outputs present, formants ordered, vowel relations hold\n");
+    std::printf("check: all outputs present, formants ordered, vowel relations hold%s\n",
+                args.sequence.empty() ? "" : "; sequence outputs and formant tracks consistent");
   }
   return 0;
 }
