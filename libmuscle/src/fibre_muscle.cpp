@@ -80,19 +80,25 @@ void FibreMuscle::declare_pattern(std::vector<std::pair<int, int>>& pairs) const
 
 void FibreMuscle::set_activation(double activation) { activation_ = std::clamp(activation, 0.0, 1.0); }
 
+void FibreMuscle::evaluate_segment(const Segment& s, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& v,
+                                   bool derivatives, detail::AxialKernel& k) const {
+  AxialState state;
+  state.activation = activation_;
+  state.max_force = s.max_force;
+  state.rest_length = s.rest_length;
+  const bool node_b = s.b >= 0;
+  detail::evaluate_axial(x.col(s.a), node_b ? Eigen::Vector3d(x.col(s.b)) : s.fixed_b, v.col(s.a),
+                         node_b ? Eigen::Vector3d(v.col(s.b)) : Eigen::Vector3d::Zero(), *law_, state,
+                         options_.damping, derivatives, name_, k);
+}
+
 void FibreMuscle::add_forces(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& v, Eigen::Matrix3Xd& f,
                              fem::BlockAccumulator* stiffness, fem::BlockAccumulator* damping) const {
   const bool derivatives = stiffness != nullptr || damping != nullptr;
-  AxialState state;
-  state.activation = activation_;
   detail::AxialKernel k;
   for (const Segment& s : segments_) {
-    state.max_force = s.max_force;
-    state.rest_length = s.rest_length;
+    evaluate_segment(s, x, v, derivatives, k);
     const bool node_b = s.b >= 0;
-    detail::evaluate_axial(x.col(s.a), node_b ? Eigen::Vector3d(x.col(s.b)) : s.fixed_b, v.col(s.a),
-                           node_b ? Eigen::Vector3d(v.col(s.b)) : Eigen::Vector3d::Zero(), *law_, state,
-                           options_.damping, derivatives, name_, k);
     f.col(s.a) += k.tension * k.u;
     if (stiffness != nullptr) stiffness->add_block(s.a, s.a, k.k_aa);
     if (damping != nullptr) damping->add_block(s.a, s.a, k.d_aa);
@@ -113,18 +119,11 @@ void FibreMuscle::add_forces(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& 
 
 void FibreMuscle::add_activation_derivative(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& v,
                                             Eigen::Matrix3Xd& df_da) const {
-  AxialState state;
-  state.activation = activation_;
   detail::AxialKernel k;
   for (const Segment& s : segments_) {
-    state.max_force = s.max_force;
-    state.rest_length = s.rest_length;
-    const bool node_b = s.b >= 0;
-    detail::evaluate_axial(x.col(s.a), node_b ? Eigen::Vector3d(x.col(s.b)) : s.fixed_b, v.col(s.a),
-                           node_b ? Eigen::Vector3d(v.col(s.b)) : Eigen::Vector3d::Zero(), *law_, state,
-                           options_.damping, false, name_, k);
+    evaluate_segment(s, x, v, false, k);
     df_da.col(s.a) += k.d_activation * k.u;
-    if (node_b) df_da.col(s.b) -= k.d_activation * k.u;
+    if (s.b >= 0) df_da.col(s.b) -= k.d_activation * k.u;
   }
 }
 

@@ -13,6 +13,9 @@
 #include <vector>
 
 namespace glossa::muscle {
+namespace detail {
+struct AxialKernel;  // src/axial_kernel.hpp
+}  // namespace detail
 
 /// One fibre: consecutive node indices and its share of the muscle's maximum force. A fibre may end
 /// at a fixed world point outside the mesh (a bone insertion such as the styloid process for the
@@ -82,6 +85,10 @@ class FibreMuscle final : public fem::ForceField, public Actuator {
     double max_force = 0.0;
     double rest_length = 0.0;
   };
+  // The axial kernel of segment s at x, v (its fixed end, if any, at rest).
+  void evaluate_segment(const Segment& s, const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& v,
+                        bool derivatives, detail::AxialKernel& k) const;
+
   std::string name_;
   std::vector<Fibre> fibres_;
   std::vector<Segment> segments_;
