@@ -184,7 +184,7 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
   const Eigen::Matrix3d C = F.transpose() * F;
   const double I1 = C.trace();
   const double I2 = 0.5 * (I1 * I1 - C.squaredNorm());
-  const double g1 = std::pow(J, -2.0 / 3.0);
+  const double g1 = 1.0 / std::cbrt(J * J);  // J^(−2/3); cbrt is several times cheaper than pow
   const double g2 = g1 * g1;
   const double a = g1 * I1 - 3.0;  // Ī₁ − 3
   const double b = g2 * I2 - 3.0;  // Ī₂ − 3
