@@ -1,9 +1,16 @@
 // Contact benchmark: the real tongue surface (ArtiSynth tongue.obj, 724 faces) pushed up into the hard
 // palate (palate1.obj, 1,029 faces) and the Badin jaw (badinjaw.obj, 4,184 faces, millimetres).
 // Every iteration is one time step of a precomputed motion (the tongue rises by up to 6 mm and bulges by
-// up to 2 mm under the palate), so times are per step. Compared in the same run: our tree refit vs a
-// rebuild and FCL's own top-down / bottom-up refit; our tree query vs brute force vs plain fcl::collide
-// with all contacts; full detection, and detection + projection response.
+// up to 2 mm under the palate, over a cycle of 32 steps, or of 128 steps for a motion at the speed of a
+// 1 ms FEM step), so times are per step. Compared in the same run: our tree refit vs a rebuild and FCL's
+// own top-down / bottom-up refit; our tree query (full and temporally coherent) vs brute force vs plain
+// fcl::collide with all contacts; full detection, and detection + projection response, each with and
+// without temporal coherence, against the palate, the palate + jaw, and the palate + jaw with the tongue
+// vertices that follow the jaw ignored by it.
+//
+// The jaw-attached vertices: jawAttachments.txt lists FEM nodes (0-based) of tongue.node; tongue.obj is
+// a separate surface of the same tongue, not the FEM surface, so a surface vertex counts as attached
+// when its nearest FEM node is a jaw-attached one (48 of the 433 vertices).
 //
 // Run: ./contact_bench [--benchmark_format=json]. The data folder is $GLOSSA_DATA_DIR/artisynth-tongue
 // or, by default, the GLOSSA_DATA_DIR given to CMake (../shared/data).
@@ -16,11 +23,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <glossa/contact/collision.hpp>
 #include <glossa/contact/contact_detector.hpp>
 #include <glossa/contact/contact_projection.hpp>
 #include <glossa/contact/triangle_mesh.hpp>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -32,11 +41,64 @@ using glossa::contact::TriangleMesh;
 
 struct Scene {
   TriangleMesh tongue, palate, jaw;
-  std::vector<Eigen::Matrix3Xd> frames;  // tongue vertex positions of each step [m]
+  std::vector<Eigen::Matrix3Xd> frames;       // tongue vertex positions of each step [m], 32-step cycle
+  std::vector<Eigen::Matrix3Xd> fine_frames;  // the same motion over 128 steps
+  std::vector<int> jaw_attached;              // tongue.obj vertices that follow the jaw
 };
 
 std::unique_ptr<Scene> g_scene;
 constexpr int kFrames = 32;
+constexpr int kFineFrames = 128;
+
+std::vector<Eigen::Matrix3Xd> make_motion(const Eigen::Matrix3Xd& X0, int frames) {
+  const double x_mid = 0.5 * (X0.row(0).minCoeff() + X0.row(0).maxCoeff());
+  std::vector<Eigen::Matrix3Xd> out;
+  for (int k = 0; k < frames; ++k) {
+    const double s = 0.5 - 0.5 * std::cos(2.0 * M_PI * k / frames);  // 0 → 1 → 0 over the cycle
+    Eigen::Matrix3Xd X = X0;
+    for (Eigen::Index v = 0; v < X.cols(); ++v) {
+      const double bump = std::exp(-std::pow((X0(0, v) - x_mid) / 0.02, 2));
+      X(2, v) += s * (0.006 + 0.002 * bump);
+      X(0, v) += s * 0.001 * bump;
+    }
+    out.push_back(X);
+  }
+  return out;
+}
+
+// Surface vertices whose nearest FEM node (tongue.node, `id x y z` in metres) is in jawAttachments.txt
+// (0-based node indices).
+std::vector<int> jaw_attached_vertices(const std::filesystem::path& dir, const Eigen::Matrix3Xd& V) {
+  std::vector<Eigen::Vector3d> nodes;
+  std::ifstream node_file(dir / "tongue.node");
+  long id = 0;
+  double x = 0, y = 0, z = 0;
+  while (node_file >> id >> x >> y >> z) nodes.emplace_back(x, y, z);
+  std::vector<char> attached(nodes.size(), 0);
+  std::ifstream attachment_file(dir / "jawAttachments.txt");
+  long node = 0;
+  while (attachment_file >> node) {
+    if (node < 0 || node >= static_cast<long>(nodes.size())) {
+      std::fprintf(stderr, "contact_bench: jawAttachments.txt: node %ld is not in tongue.node\n", node);
+      std::exit(1);
+    }
+    attached[node] = 1;
+  }
+  std::vector<int> out;
+  for (Eigen::Index v = 0; v < V.cols(); ++v) {
+    std::size_t best = 0;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      const double d2 = (nodes[i] - V.col(v)).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = i;
+      }
+    }
+    if (!nodes.empty() && attached[best]) out.push_back(static_cast<int>(v));
+  }
+  return out;
+}
 
 std::filesystem::path data_folder() {
   const char* env = std::getenv("GLOSSA_DATA_DIR");
@@ -49,26 +111,56 @@ std::unique_ptr<Scene> load_scene(const std::filesystem::path& dir) {
   scene->tongue = glossa::contact::read_obj((dir / "tongue.obj").string());
   scene->palate = glossa::contact::read_obj((dir / "palate1.obj").string());
   scene->jaw = glossa::contact::read_obj((dir / "badinjaw.obj").string(), 1e-3);
-  const Eigen::Matrix3Xd& X0 = scene->tongue.vertices;
-  const double x_mid = 0.5 * (X0.row(0).minCoeff() + X0.row(0).maxCoeff());
-  for (int k = 0; k < kFrames; ++k) {
-    const double s = 0.5 - 0.5 * std::cos(2.0 * M_PI * k / kFrames);  // 0 → 1 → 0 over the cycle
-    Eigen::Matrix3Xd X = X0;
-    for (Eigen::Index v = 0; v < X.cols(); ++v) {
-      const double bump = std::exp(-std::pow((X0(0, v) - x_mid) / 0.02, 2));
-      X(2, v) += s * (0.006 + 0.002 * bump);
-      X(0, v) += s * 0.001 * bump;
-    }
-    scene->frames.push_back(X);
-  }
+  scene->frames = make_motion(scene->tongue.vertices, kFrames);
+  scene->fine_frames = make_motion(scene->tongue.vertices, kFineFrames);
+  scene->jaw_attached = jaw_attached_vertices(dir, scene->tongue.vertices);
   return scene;
 }
 
-glossa::contact::ContactDetector make_detector(bool with_jaw) {
-  glossa::contact::ContactDetector detector(g_scene->tongue.vertices, g_scene->tongue.faces);
+// Bodies of a detection benchmark: 0 palate, 1 palate + jaw, 2 palate + jaw ignoring the attached vertices.
+const char* bodies_name(int bodies) {
+  return bodies == 0 ? "palate" : (bodies == 1 ? "palate+jaw" : "palate+jaw, attached ignored");
+}
+
+// margin_um = 0: temporal coherence off (full tree query at every detection).
+glossa::contact::ContactDetector make_detector(int bodies, int margin_um) {
+  glossa::contact::ContactDetectorOptions options;
+  options.temporal_coherence = margin_um > 0;
+  if (margin_um > 0) options.coherence.margin = 1e-6 * margin_um;
+  glossa::contact::ContactDetector detector(g_scene->tongue.vertices, g_scene->tongue.faces, options);
   detector.add_rigid_body(g_scene->palate.vertices, g_scene->palate.faces, "palate");
-  if (with_jaw) detector.add_rigid_body(g_scene->jaw.vertices, g_scene->jaw.faces, "jaw");
+  if (bodies > 0) {
+    const int jaw = detector.add_rigid_body(g_scene->jaw.vertices, g_scene->jaw.faces, "jaw");
+    if (bodies == 2) detector.set_ignored_vertices(jaw, g_scene->jaw_attached);
+  }
   return detector;
+}
+
+const std::vector<Eigen::Matrix3Xd>& motion(int which) {
+  return which == 0 ? g_scene->frames : g_scene->fine_frames;
+}
+
+std::string detection_label(const benchmark::State& state) {
+  const int margin_um = static_cast<int>(state.range(1));
+  std::string label = bodies_name(static_cast<int>(state.range(0)));
+  label += margin_um > 0 ? ", coherent " + std::to_string(margin_um) + " um" : ", full query";
+  label += state.range(2) == 0 ? ", 32-step cycle" : ", 128-step cycle";
+  return label;
+}
+
+void coherence_counters(benchmark::State& state, const glossa::contact::ContactDetector& detector) {
+  if (!detector.options().temporal_coherence) return;
+  double full = 0, faces = 0, candidates = 0, queries = 0;
+  for (int b = 0; b < detector.num_bodies(); ++b) {
+    const auto& st = detector.coherence_statistics(b);
+    full += static_cast<double>(st.full_queries);
+    faces += static_cast<double>(st.requeried_faces);
+    candidates += st.candidates;
+    queries += static_cast<double>(st.queries);
+  }
+  state.counters["full_query_share"] = full / queries;
+  state.counters["requeried_faces_per_query"] = faces / queries;
+  state.counters["candidates"] = candidates;
 }
 
 const TriangleMesh& rigid(int which) { return which == 0 ? g_scene->palate : g_scene->jaw; }
@@ -136,6 +228,29 @@ void BM_CollideOurs(benchmark::State& state) {
 }
 BENCHMARK(BM_CollideOurs)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The same pairs from the temporally coherent query (candidates within a 0.5 mm margin; the tree is
+// refitted only when all candidates are found again).
+void BM_CollideCoherent(benchmark::State& state) {
+  const TriangleMesh& r = rigid(static_cast<int>(state.range(0)));
+  glossa::contact::MeshBvh tongue(g_scene->tongue.vertices, g_scene->tongue.faces);
+  const glossa::contact::MeshBvh body(r.vertices, r.faces);
+  glossa::contact::CoherentCollider collider;
+  glossa::contact::CollisionResult result;
+  int k = 0;
+  double pairs = 0;
+  for (auto _ : state) {
+    tongue.set_vertices(g_scene->frames[k++ % kFrames]);
+    collider.collide(tongue, body, Eigen::Isometry3d::Identity(), result);
+    pairs += static_cast<double>(result.pairs.size());
+  }
+  const auto& st = collider.statistics();
+  state.counters["pairs"] = benchmark::Counter(pairs, benchmark::Counter::kAvgIterations);
+  state.counters["full_query_share"] = static_cast<double>(st.full_queries) / static_cast<double>(st.queries);
+  state.counters["candidates"] = st.candidates;
+  state.SetLabel(rigid_name(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_CollideCoherent)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 void BM_CollideBruteForce(benchmark::State& state) {
   const TriangleMesh& r = rigid(static_cast<int>(state.range(0)));
   glossa::contact::CollisionResult result;
@@ -183,51 +298,68 @@ BENCHMARK(BM_CollideFcl)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 // --- Full contact step: refit + detection (+ projection response) ---------------------------------
 
 void BM_Detect(benchmark::State& state) {
-  auto detector = make_detector(state.range(0) != 0);
+  auto detector = make_detector(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const auto& frames = motion(static_cast<int>(state.range(2)));
   glossa::contact::ContactResult result;
-  int k = 0;
-  double vertices = 0, features = 0;
+  std::size_t k = 0;
+  double vertices = 0, features = 0, pairs = 0;
   for (auto _ : state) {
-    detector.update(g_scene->frames[k++ % kFrames]);
+    detector.update(frames[k++ % frames.size()]);
     detector.detect(result);
     vertices += static_cast<double>(result.vertices.size());
     features += static_cast<double>(result.features.size());
+    pairs += static_cast<double>(result.pairs.size());
   }
+  state.counters["pairs"] = benchmark::Counter(pairs, benchmark::Counter::kAvgIterations);
   state.counters["vertex_contacts"] = benchmark::Counter(vertices, benchmark::Counter::kAvgIterations);
   state.counters["edge_face_contacts"] = benchmark::Counter(features, benchmark::Counter::kAvgIterations);
-  state.SetLabel(state.range(0) != 0 ? "palate+jaw" : "palate");
+  coherence_counters(state, detector);
+  state.SetLabel(detection_label(state));
 }
-BENCHMARK(BM_Detect)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+// Args: bodies (0 palate, 1 + jaw, 2 + jaw ignoring attached vertices), coherence margin [µm] (0 = off),
+// motion (0 = 32-step cycle, 1 = 128-step cycle).
+BENCHMARK(BM_Detect)
+    ->ArgsProduct({{0, 1, 2}, {0, 500}, {0}})
+    ->Args({1, 250, 0})
+    ->Args({1, 1000, 0})
+    ->Args({1, 2000, 0})
+    ->ArgsProduct({{0, 1, 2}, {0, 500}, {1}})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_DetectAndProject(benchmark::State& state) {
-  auto detector = make_detector(state.range(0) != 0);
+  auto detector = make_detector(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const auto& frames = motion(static_cast<int>(state.range(2)));
   glossa::contact::ContactProjection projection;
   glossa::contact::ProjectionSummary summary;
   Eigen::Matrix3Xd X = g_scene->tongue.vertices;
   Eigen::Matrix3Xd V = Eigen::Matrix3Xd::Zero(3, X.cols());
-  int k = 0;
-  double iterations = 0, vertices = 0, features = 0, residual = 0;
+  std::size_t k = 0;
+  double iterations = 0, vertices = 0, features = 0, residual = 0, detections = 0;
   for (auto _ : state) {
-    X = g_scene->frames[k++ % kFrames];
+    X = frames[k++ % frames.size()];
     V.setConstant(0.01);
     projection.apply(detector, X, &V, &summary);
     iterations += summary.iterations;
+    detections += summary.iterations + (projection.options().check_result ? 1 : 0);
     vertices += summary.initial_vertex_contacts;
     features += summary.initial_feature_contacts;
     residual = std::max(residual, summary.final_max_depth);
   }
   state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["detections"] = benchmark::Counter(detections, benchmark::Counter::kAvgIterations);
   state.counters["vertex_contacts"] = benchmark::Counter(vertices, benchmark::Counter::kAvgIterations);
   state.counters["edge_face_contacts"] = benchmark::Counter(features, benchmark::Counter::kAvgIterations);
   state.counters["max_residual_m"] = residual;
-  state.SetLabel(state.range(0) != 0 ? "palate+jaw" : "palate");
+  coherence_counters(state, detector);
+  state.SetLabel(detection_label(state));
 }
-BENCHMARK(BM_DetectAndProject)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectAndProject)->ArgsProduct({{0, 1, 2}, {0, 500}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 // The cheapest per-step response: one detection and one projection round, no re-check (the next step's
 // detection catches what is left).
 void BM_DetectAndProjectOnce(benchmark::State& state) {
-  auto detector = make_detector(state.range(0) != 0);
+  auto detector = make_detector(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const auto& frames = motion(static_cast<int>(state.range(2)));
   glossa::contact::ContactProjectionOptions options;
   options.max_iterations = 1;
   options.check_result = false;
@@ -235,18 +367,19 @@ void BM_DetectAndProjectOnce(benchmark::State& state) {
   glossa::contact::ProjectionSummary summary;
   Eigen::Matrix3Xd X = g_scene->tongue.vertices;
   Eigen::Matrix3Xd V = Eigen::Matrix3Xd::Zero(3, X.cols());
-  int k = 0;
+  std::size_t k = 0;
   double vertices = 0;
   for (auto _ : state) {
-    X = g_scene->frames[k++ % kFrames];
+    X = frames[k++ % frames.size()];
     V.setConstant(0.01);
     projection.apply(detector, X, &V, &summary);
     vertices += summary.initial_vertex_contacts;
   }
   state.counters["vertex_contacts"] = benchmark::Counter(vertices, benchmark::Counter::kAvgIterations);
-  state.SetLabel(state.range(0) != 0 ? "palate+jaw" : "palate");
+  coherence_counters(state, detector);
+  state.SetLabel(detection_label(state));
 }
-BENCHMARK(BM_DetectAndProjectOnce)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectAndProjectOnce)->ArgsProduct({{0, 1, 2}, {0, 500}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

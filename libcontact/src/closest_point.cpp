@@ -140,10 +140,27 @@ void ClosestPointTree::search(int node, const Eigen::Vector3d& p, ClosestPoint& 
   if (d_second <= best.squared_distance) search(second, p, best);
 }
 
-ClosestPoint ClosestPointTree::closest_point(const Eigen::Vector3d& p, double max_distance) const {
+ClosestPoint ClosestPointTree::closest_point(const Eigen::Vector3d& p, double max_distance,
+                                             int hint_face) const {
   ClosestPoint best;
   best.squared_distance =
       max_distance >= 0.0 ? max_distance * max_distance : std::numeric_limits<double>::infinity();
+  if (hint_face >= 0) {
+    if (hint_face >= tree_.num_faces())
+      throw std::invalid_argument("ClosestPointTree::closest_point: hint_face " + std::to_string(hint_face) +
+                                  " is not a face of the mesh (" + std::to_string(tree_.num_faces()) +
+                                  " faces)");
+    // Only the bound is taken from the hint (best.face stays −1): the search then meets the same first
+    // face at the minimum distance as an unbounded search, because every box on the way to it is at
+    // most that distance away, and the leaf test accepts a distance equal to the bound while no face
+    // has been found.
+    const Eigen::Matrix3Xd& V = tree_.vertices();
+    const Eigen::Matrix3Xi& F = tree_.faces();
+    const Eigen::Vector3d a = V.col(F(0, hint_face)), b = V.col(F(1, hint_face)), c = V.col(F(2, hint_face));
+    const Eigen::Vector3d w = closest_point_on_triangle(p, a, b, c);
+    best.squared_distance =
+        std::min(best.squared_distance, (w[0] * a + w[1] * b + w[2] * c - p).squaredNorm());
+  }
   if (squared_distance_to_box(tree_.node_box(0), p) <= best.squared_distance) search(0, p, best);
   if (best.face < 0) best.squared_distance = std::numeric_limits<double>::infinity();
   return best;

@@ -1,5 +1,6 @@
 #include <fcl/math/bv/OBB.h>
 
+#include <algorithm>
 #include <cmath>
 #include <glossa/contact/collision.hpp>
 #include <glossa/contact/triangle_intersection.hpp>
@@ -32,22 +33,22 @@ constexpr double kAxisSlack = 1e-6;
 // Node pairs with at most this many face pairs are tested face by face instead of descended further.
 constexpr int kBucket = 4;
 
-// Separating-axis test of two oriented boxes (Gottschalk, Lin & Manocha 1996): box x, and a box with
-// axes y_axis (columns), centre y_centre and half extents b, both in the same frame. Tests the 15
-// candidate axes with early exits.
+// Separating-axis test of two oriented boxes (Gottschalk, Lin & Manocha 1996): a box with axes x_axis
+// (columns), centre x_centre and half extents a, and a box with axes y_axis, centre y_centre and half
+// extents b, both in the same frame. Tests the 15 candidate axes with early exits.
 // Written out here because FCL's out-of-line version dominated the whole traversal in profiles.
-bool boxes_disjoint(const fcl::OBBd& x, const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre,
+bool boxes_disjoint(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, const Eigen::Vector3d& a,
+                    const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre,
                     const Eigen::Vector3d& b) {
-  const Eigen::Vector3d& a = x.extent;
-  const Eigen::Vector3d d = y_centre - x.To;
+  const Eigen::Vector3d d = y_centre - x_centre;
   // Bounding spheres first: about ten flops, and it rejects most pairs far from contact.
   const double reach = a.norm() + b.norm();
   if (d.squaredNorm() > reach * reach) return true;
-  const Eigen::Vector3d T = x.axis.transpose() * d;
+  const Eigen::Vector3d T = x_axis.transpose() * d;
   Eigen::Matrix3d R, Rf;
   // Rows of R = Aᵀ B are formed only as the face axes of x need them, so early exits save work.
   for (int i = 0; i < 3; ++i) {
-    R.row(i) = x.axis.col(i).transpose() * y_axis;
+    R.row(i) = x_axis.col(i).transpose() * y_axis;
     for (int j = 0; j < 3; ++j) Rf(i, j) = std::abs(R(i, j)) + kAxisSlack;
     if (std::abs(T[i]) > a[i] + b.dot(Rf.row(i))) return true;
   }
@@ -63,6 +64,34 @@ bool boxes_disjoint(const fcl::OBBd& x, const Eigen::Matrix3d& y_axis, const Eig
     }
   }
   return false;
+}
+
+bool boxes_disjoint(const fcl::OBBd& x, const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre,
+                    const Eigen::Vector3d& b) {
+  return boxes_disjoint(x.axis, x.To, x.extent, y_axis, y_centre, b);
+}
+
+// The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
+// that collide() and CoherentCollider decide every pair by exactly the same arithmetic.
+bool faces_intersect(const MeshBvh& a, const MeshBvh& b, bool identity, const Eigen::Matrix3d& R,
+                     const Eigen::Vector3d& t, int fa, int fb) {
+  const Eigen::Matrix3Xd& Va = a.vertices();
+  const Eigen::Matrix3Xd& Vb = b.vertices();
+  const Eigen::Matrix3Xi& Fa = a.faces();
+  const Eigen::Matrix3Xi& Fb = b.faces();
+  return identity ? triangles_intersect(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)),
+                                        Vb.col(Fb(0, fb)), Vb.col(Fb(1, fb)), Vb.col(Fb(2, fb)))
+                  : triangles_intersect(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)),
+                                        R * Vb.col(Fb(0, fb)) + t, R * Vb.col(Fb(1, fb)) + t,
+                                        R * Vb.col(Fb(2, fb)) + t);
+}
+
+bool is_identity(const Eigen::Isometry3d& pose) { return pose.matrix() == Eigen::Matrix4d::Identity(); }
+
+void check_fitted(const MeshBvh& tree, const char* which) {
+  if (!tree.is_fitted())
+    throw std::logic_error(std::string("collide: the boxes of tree ") + which +
+                           " are stale (MeshBvh::set_vertices() without refit())");
 }
 
 struct Traversal {
@@ -85,17 +114,8 @@ struct Traversal {
 
   // Tests one face pair; returns false once max_pairs is reached, to unwind the recursion.
   bool test_pair(int fa, int fb) {
-    const Eigen::Matrix3Xd& Va = a.vertices();
-    const Eigen::Matrix3Xd& Vb = b.vertices();
-    const Eigen::Matrix3Xi& Fa = a.faces();
-    const Eigen::Matrix3Xi& Fb = b.faces();
     ++result.triangle_tests;
-    const bool hit = identity ? triangles_intersect(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)),
-                                                    Vb.col(Fb(0, fb)), Vb.col(Fb(1, fb)), Vb.col(Fb(2, fb)))
-                              : triangles_intersect(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)),
-                                                    R * Vb.col(Fb(0, fb)) + t, R * Vb.col(Fb(1, fb)) + t,
-                                                    R * Vb.col(Fb(2, fb)) + t);
-    if (!hit) return true;
+    if (!faces_intersect(a, b, identity, R, t, fa, fb)) return true;
     result.pairs.push_back({fa, fb});
     if (max_pairs > 0 && static_cast<int>(result.pairs.size()) >= max_pairs) {
       result.truncated = true;
@@ -136,10 +156,217 @@ void collide(const MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b
              const CollisionRequest& request, CollisionResult& result) {
   std::string why;
   if (!request.is_valid(&why)) throw std::invalid_argument("collide: " + why);
+  check_fitted(a, "a");
+  check_fitted(b, "b");
   result.clear();
-  const bool identity = pose_b.matrix() == Eigen::Matrix4d::Identity();
+  const bool identity = is_identity(pose_b);
   Traversal traversal{a, b, pose_b.linear(), pose_b.translation(), request.max_pairs, result, identity};
   traversal.descend(0, 0);
+}
+
+bool CoherentColliderOptions::is_valid(std::string* why) const {
+  auto fail = [why](const std::string& text) {
+    if (why != nullptr) *why = "CoherentColliderOptions::" + text;
+    return false;
+  };
+  if (!(margin > 0.0) || !std::isfinite(margin)) return fail("margin must be finite and > 0 [m]");
+  if (!(rebuild_fraction >= 0.0 && rebuild_fraction <= 1.0))
+    return fail("rebuild_fraction must be in [0, 1]");
+  return true;
+}
+
+namespace {
+
+// A displacement counts as within the margin up to this relative shortfall, which keeps rounding in the
+// frame change (about 1e-16 relative) from ever admitting a face that moved by exactly the margin.
+constexpr double kMarginSafety = 1e-9;
+
+// Simultaneous descent of a (boxes grown by the margin) and b down to leaf pairs: every leaf pair whose
+// boxes overlap is a candidate.
+struct CandidateTraversal {
+  const MeshBvh& a;
+  const MeshBvh& b;
+  const Eigen::Matrix3d R;
+  const Eigen::Vector3d t;
+  const bool identity;
+  const double margin;
+  const std::vector<char>& ignored;
+  std::vector<std::vector<int>>& candidates;
+  int box_tests = 0;
+
+  void descend(int i, int j) {
+    ++box_tests;
+    const MeshBvh::Node& na = a.node(i);
+    const MeshBvh::Node& nb = b.node(j);
+    const Eigen::Vector3d grown = na.box.extent.array() + margin;
+    const bool disjoint =
+        identity ? boxes_disjoint(na.box.axis, na.box.To, grown, nb.box.axis, nb.box.To, nb.box.extent)
+                 : boxes_disjoint(na.box.axis, na.box.To, grown, R * nb.box.axis, R * nb.box.To + t,
+                                  nb.box.extent);
+    if (disjoint) return;
+    const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
+    if (leaf_a && leaf_b) {
+      if (!ignored[na.face]) candidates[na.face].push_back(nb.face);
+      return;
+    }
+    if (leaf_b || (!leaf_a && na.box.extent.squaredNorm() >= nb.box.extent.squaredNorm())) {
+      descend(na.first_child, j);
+      descend(na.first_child + 1, j);
+    } else {
+      descend(i, nb.first_child);
+      descend(i, nb.first_child + 1);
+    }
+  }
+};
+
+}  // namespace
+
+CoherentCollider::CoherentCollider(const Options& options) : options_(options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument("CoherentCollider: " + why);
+}
+
+void CoherentCollider::reset() {
+  valid_ = false;
+  statistics_ = CoherenceStatistics();
+}
+
+void CoherentCollider::set_ignored_faces(const std::vector<int>& faces) {
+  for (const int f : faces)
+    if (f < 0)
+      throw std::out_of_range("CoherentCollider::set_ignored_faces: face id " + std::to_string(f) +
+                              " is negative");
+  ignored_list_ = faces;
+  ignored_.clear();  // rebuilt against a's face count at the next query
+  valid_ = false;
+}
+
+void CoherentCollider::full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
+                                  CollisionResult& result) {
+  a.refit();
+  check_fitted(b, "b");
+  for (auto& list : candidates_) list.clear();
+  CandidateTraversal traversal{
+      a,        b,          pose_b.linear(), pose_b.translation(), is_identity(pose_b), options_.margin,
+      ignored_, candidates_};
+  traversal.descend(0, 0);
+  result.box_tests += traversal.box_tests;
+  const Eigen::Matrix3Xi& F = a.faces();
+  for (Eigen::Index f = 0; f < F.cols(); ++f)
+    for (int k = 0; k < 3; ++k) reference_.block<3, 1>(3 * k, f) = local_.col(F(k, f));
+  ++statistics_.full_queries;
+  valid_ = true;
+}
+
+void CoherentCollider::face_query(int face, const MeshBvh& b, CollisionResult& result) {
+  const Eigen::Matrix3Xi& F = a_->faces();
+  const Eigen::Vector3d p0 = local_.col(F(0, face)), p1 = local_.col(F(1, face)), p2 = local_.col(F(2, face));
+  // A box of the face in b's frame on the face's own axes (edge, in-plane normal, normal); degenerate
+  // faces get b's axes. It only has to contain the triangle: tightness saves candidates.
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d e = p1 - p0;
+  const Eigen::Vector3d n = e.cross(p2 - p0);
+  const double e_len = e.norm(), n_len = n.norm();
+  if (e_len > 0.0 && n_len > 1e-12 * e_len * (p2 - p0).norm()) {
+    axes.col(0) = e / e_len;
+    axes.col(2) = n / n_len;
+    axes.col(1) = axes.col(2).cross(axes.col(0));
+  }
+  const Eigen::Vector3d s0 = axes.transpose() * p0, s1 = axes.transpose() * p1, s2 = axes.transpose() * p2;
+  const Eigen::Vector3d lo = s0.cwiseMin(s1).cwiseMin(s2), hi = s0.cwiseMax(s1).cwiseMax(s2);
+  const Eigen::Vector3d half = 0.5 * (hi - lo);
+  // Grown by the margin, and by a rounding allowance of the projections.
+  const Eigen::Vector3d extent = half.array() + (options_.margin + 1e-12 * half.maxCoeff());
+  const Eigen::Vector3d centre = axes * (0.5 * (lo + hi));
+  std::vector<int>& list = candidates_[face];
+  list.clear();
+  stack_.clear();
+  stack_.push_back(0);
+  while (!stack_.empty()) {
+    const int j = stack_.back();
+    stack_.pop_back();
+    ++result.box_tests;
+    const MeshBvh::Node& nb = b.node(j);
+    if (boxes_disjoint(axes, centre, extent, nb.box.axis, nb.box.To, nb.box.extent)) continue;
+    if (nb.face >= 0) {
+      list.push_back(nb.face);
+    } else {
+      stack_.push_back(nb.first_child + 1);
+      stack_.push_back(nb.first_child);
+    }
+  }
+  for (int k = 0; k < 3; ++k) reference_.block<3, 1>(3 * k, face) = local_.col(F(k, face));
+  ++statistics_.requeried_faces;
+}
+
+void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
+                               CollisionResult& result) {
+  result.clear();
+  check_fitted(b, "b");
+  const int m = a.num_faces();
+  if (&a != a_ || &b != b_ || b.version() != b_version_ || static_cast<int>(candidates_.size()) != m) {
+    a_ = &a;
+    b_ = &b;
+    b_version_ = b.version();
+    valid_ = false;
+    candidates_.resize(m);
+    reference_.resize(9, m);
+    stale_.reserve(m);
+    ignored_.clear();
+  }
+  if (static_cast<int>(ignored_.size()) != m) {
+    ignored_.assign(m, 0);
+    for (const int f : ignored_list_) {
+      if (f >= m)
+        throw std::out_of_range("CoherentCollider::collide: ignored face " + std::to_string(f) +
+                                " is not a face of the deforming mesh (" + std::to_string(m) + " faces)");
+      ignored_[f] = 1;
+    }
+  }
+  ++statistics_.queries;
+
+  // The deforming vertices in b's frame: displacements there are the motion relative to b.
+  const Eigen::Matrix3d R = pose_b.linear();
+  const Eigen::Vector3d t = pose_b.translation();
+  const bool identity = is_identity(pose_b);
+  const Eigen::Matrix3Xd& X = a.vertices();
+  if (local_.cols() != X.cols()) local_.resize(3, X.cols());
+  if (identity) {
+    local_ = X;
+  } else {
+    const Eigen::Matrix3d Rt = R.transpose();
+    for (Eigen::Index v = 0; v < X.cols(); ++v) local_.col(v) = Rt * (X.col(v) - t);
+  }
+
+  const Eigen::Matrix3Xi& F = a.faces();
+  if (valid_) {
+    const double limit = options_.margin * (1.0 - kMarginSafety);
+    const double limit2 = limit * limit;
+    stale_.clear();
+    for (int f = 0; f < m; ++f) {
+      if (ignored_[f]) continue;
+      double d2 = 0.0;
+      for (int k = 0; k < 3; ++k)
+        d2 = std::max(d2, (local_.col(F(k, f)) - reference_.block<3, 1>(3 * k, f)).squaredNorm());
+      if (d2 > limit2) stale_.push_back(f);
+    }
+    if (static_cast<double>(stale_.size()) > options_.rebuild_fraction * m) {
+      valid_ = false;
+    } else {
+      for (const int f : stale_) face_query(f, b, result);
+    }
+  }
+  if (!valid_) full_query(a, b, pose_b, result);
+
+  int candidates = 0;
+  for (int f = 0; f < m; ++f) {
+    for (const int fb : candidates_[f]) {
+      ++result.triangle_tests;
+      if (faces_intersect(a, b, identity, R, t, f, fb)) result.pairs.push_back({f, fb});
+    }
+    candidates += static_cast<int>(candidates_[f].size());
+  }
+  statistics_.candidates = candidates;
 }
 
 void collide_brute_force(const Eigen::Matrix3Xd& Va, const Eigen::Matrix3Xi& Fa, const Eigen::Matrix3Xd& Vb,

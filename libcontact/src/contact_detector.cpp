@@ -36,6 +36,11 @@ bool ContactDetectorOptions::is_valid(std::string* why) const {
     if (why != nullptr) *why = "ContactDetectorOptions::tolerance must be finite and >= 0 [m]";
     return false;
   }
+  std::string coherence_why;
+  if (!coherence.is_valid(&coherence_why)) {
+    if (why != nullptr) *why = "ContactDetectorOptions::coherence: " + coherence_why;
+    return false;
+  }
   return true;
 }
 
@@ -44,7 +49,17 @@ struct ContactDetector::Body {
   ClosestPointTree tree;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   Eigen::Matrix3Xd local_normals;  // unit face normals in the body frame
-  Body(std::string n, const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xi& F) : name(std::move(n)), tree(V, F) {
+  CoherentCollider collider;
+  std::vector<char> ignored_vertex;  // per deforming vertex
+  std::vector<int> ignored_faces;    // deforming faces around the ignored vertices
+  std::vector<int> closest_hint;     // per deforming vertex: rigid face of its last closest point, or −1
+  Body(std::string n, const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xi& F, const CoherentColliderOptions& o,
+       int deforming_vertices)
+      : name(std::move(n)),
+        tree(V, F),
+        collider(o),
+        ignored_vertex(deforming_vertices, 0),
+        closest_hint(deforming_vertices, -1) {
     local_normals.resize(3, F.cols());
     for (Eigen::Index f = 0; f < F.cols(); ++f) {
       const Eigen::Vector3d a = V.col(F(0, f)), b = V.col(F(1, f)), c = V.col(F(2, f));
@@ -85,7 +100,8 @@ ContactDetector& ContactDetector::operator=(ContactDetector&&) noexcept = defaul
 int ContactDetector::add_rigid_body(const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xi& F,
                                     const std::string& name) {
   validate_triangle_mesh(V, F, "ContactDetector::add_rigid_body(" + name + ")");
-  bodies_.push_back(std::make_unique<Body>(name, V, F));
+  bodies_.push_back(
+      std::make_unique<Body>(name, V, F, options_.coherence, static_cast<int>(tree_.vertices().cols())));
   return static_cast<int>(bodies_.size()) - 1;
 }
 
@@ -123,7 +139,42 @@ const Eigen::Isometry3d& ContactDetector::body_pose(int body) const {
   return bodies_[body]->pose;
 }
 
-void ContactDetector::update(const Eigen::Matrix3Xd& X) { tree_.refit(X); }
+const CoherenceStatistics& ContactDetector::coherence_statistics(int body) const {
+  check_body(body, num_bodies(), "ContactDetector::coherence_statistics");
+  return bodies_[body]->collider.statistics();
+}
+
+void ContactDetector::set_ignored_vertices(int body_id, const std::vector<int>& vertices) {
+  check_body(body_id, num_bodies(), "ContactDetector::set_ignored_vertices");
+  Body& body = *bodies_[body_id];
+  const int n = static_cast<int>(tree_.vertices().cols());
+  for (const int v : vertices)
+    if (v < 0 || v >= n)
+      throw std::out_of_range("ContactDetector::set_ignored_vertices(" + body.name + "): vertex " +
+                              std::to_string(v) + " is not a vertex of the deforming surface (" +
+                              std::to_string(n) + " vertices)");
+  std::fill(body.ignored_vertex.begin(), body.ignored_vertex.end(), 0);
+  for (const int v : vertices) body.ignored_vertex[v] = 1;
+  body.ignored_faces.clear();
+  const Eigen::Matrix3Xi& F = tree_.faces();
+  for (Eigen::Index f = 0; f < F.cols(); ++f)
+    if (body.ignored_vertex[F(0, f)] || body.ignored_vertex[F(1, f)] || body.ignored_vertex[F(2, f)])
+      body.ignored_faces.push_back(static_cast<int>(f));
+  body.collider.set_ignored_faces(body.ignored_faces);
+}
+
+int ContactDetector::num_ignored_faces(int body) const {
+  check_body(body, num_bodies(), "ContactDetector::num_ignored_faces");
+  return static_cast<int>(bodies_[body]->ignored_faces.size());
+}
+
+void ContactDetector::update(const Eigen::Matrix3Xd& X) {
+  if (X.cols() != tree_.vertices().cols())
+    throw std::invalid_argument("ContactDetector::update: X has " + std::to_string(X.cols()) +
+                                " columns, the deforming surface has " +
+                                std::to_string(tree_.vertices().cols()) + " vertices");
+  tree_.set_vertices(X);
+}
 
 void ContactDetector::detect(ContactResult& result) {
   const auto start = std::chrono::steady_clock::now();
@@ -134,10 +185,13 @@ void ContactDetector::detect(ContactResult& result) {
   result.time_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-bool ContactDetector::classify_vertex(const Body& body, int vertex, VertexContact* contact) const {
+bool ContactDetector::classify_vertex(Body& body, int vertex, VertexContact* contact) {
   const Eigen::Vector3d p = body.pose.inverse() * tree_.vertices().col(vertex);
-  const ClosestPoint best = body.tree.closest_point(p);
+  // Last step's face bounds the search (the answer is the same as without it, see closest_point()).
+  const ClosestPoint best =
+      body.tree.closest_point(p, -1.0, options_.temporal_coherence ? body.closest_hint[vertex] : -1);
   if (best.face < 0) return false;
+  body.closest_hint[vertex] = best.face;
   const Eigen::Vector3d n_local = body.tree.pseudo_normal(best);
   const double side = (p - best.point).dot(n_local);
   if (options_.check_flood_fill && !(side < -options_.tolerance)) return false;
@@ -280,7 +334,21 @@ void ContactDetector::store_feature(int body_id, int face, int rigid_face, int r
 
 void ContactDetector::detect_body(int body_id, ContactResult& result) {
   Body& body = *bodies_[body_id];
-  collide(tree_, body.tree.tree(), body.pose, CollisionRequest{}, pairs_);
+  if (options_.temporal_coherence) {
+    body.collider.collide(tree_, body.tree.tree(), body.pose, pairs_);
+  } else {
+    tree_.refit();
+    collide(tree_, body.tree.tree(), body.pose, CollisionRequest{}, pairs_);
+    if (!body.ignored_faces.empty()) {
+      const Eigen::Matrix3Xi& Fd = tree_.faces();
+      auto ignored = [&](const TrianglePair& p) {
+        return body.ignored_vertex[Fd(0, p.face_a)] || body.ignored_vertex[Fd(1, p.face_a)] ||
+               body.ignored_vertex[Fd(2, p.face_a)];
+      };
+      pairs_.pairs.erase(std::remove_if(pairs_.pairs.begin(), pairs_.pairs.end(), ignored),
+                         pairs_.pairs.end());
+    }
+  }
   ++stamp_;
   const Eigen::Matrix3Xd& X = tree_.vertices();
   const double tol = options_.tolerance;
@@ -329,7 +397,7 @@ void ContactDetector::detect_body(int body_id, ContactResult& result) {
     const int ends[2] = {c.first_behind ? topology_.edge(e)[0] : -1,
                          c.last_behind ? topology_.edge(e)[1] : -1};
     for (const int x : ends) {
-      if (x >= 0 && vertex_stamp_[x] != stamp_) {
+      if (x >= 0 && vertex_stamp_[x] != stamp_ && !body.ignored_vertex[x]) {
         vertex_stamp_[x] = stamp_;
         queue_.push_back(x);
       }
@@ -350,7 +418,8 @@ void ContactDetector::detect_body(int body_id, ContactResult& result) {
     result.vertices.push_back(contact);
     for (int k = offsets[x]; k < offsets[x + 1]; ++k) {
       const int y = neighbours[k];
-      if (edge_stamp_[neighbour_edges[k]] == stamp_ || vertex_stamp_[y] == stamp_) continue;
+      if (edge_stamp_[neighbour_edges[k]] == stamp_ || vertex_stamp_[y] == stamp_ || body.ignored_vertex[y])
+        continue;
       vertex_stamp_[y] = stamp_;
       queue_.push_back(y);
     }

@@ -80,8 +80,27 @@ void MeshBvh::refit(const Eigen::Matrix3Xd& V) {
     throw std::invalid_argument("MeshBvh::refit: " + std::to_string(V.cols()) +
                                 " vertices given, the tree has " + std::to_string(V_.cols()));
   V_ = V;
+  ++version_;
+  fit();
+}
+
+void MeshBvh::set_vertices(const Eigen::Matrix3Xd& V) {
+  if (V.cols() != V_.cols())
+    throw std::invalid_argument("MeshBvh::set_vertices: " + std::to_string(V.cols()) +
+                                " vertices given, the tree has " + std::to_string(V_.cols()));
+  V_ = V;
+  ++version_;
+  fitted_ = false;
+}
+
+void MeshBvh::refit() {
+  if (!fitted_) fit();
+}
+
+void MeshBvh::fit() {
   for (Eigen::Index i = 0; i < V_.cols(); ++i) model_->vertices[i] = V_.col(i);
   refit_boxes();
+  fitted_ = true;
 }
 
 void MeshBvh::rebuild(const Eigen::Matrix3Xd& V) {
@@ -89,7 +108,9 @@ void MeshBvh::rebuild(const Eigen::Matrix3Xd& V) {
     throw std::invalid_argument("MeshBvh::rebuild: " + std::to_string(V.cols()) +
                                 " vertices given, the tree has " + std::to_string(V_.cols()));
   V_ = V;
+  ++version_;
   build();
+  fitted_ = true;
 }
 
 void MeshBvh::refit_boxes() {

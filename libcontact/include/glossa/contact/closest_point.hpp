@@ -38,7 +38,11 @@ class ClosestPointTree {
 
   /// The point of the mesh closest to p [m]. With `max_distance` [m] the search ignores everything
   /// farther away and returns face = −1 when nothing is that close (cheaper for cut-off registration).
-  ClosestPoint closest_point(const Eigen::Vector3d& p, double max_distance = -1.0) const;
+  /// `hint_face` (e.g. the answer of the previous time step) only bounds the search: its distance prunes
+  /// every box farther away, so a good hint makes the query cheaper, and the answer is the same as
+  /// without it, bit for bit (the first face of the search order at the minimum distance). Throws
+  /// std::invalid_argument when hint_face is neither −1 nor a face id.
+  ClosestPoint closest_point(const Eigen::Vector3d& p, double max_distance = -1.0, int hint_face = -1) const;
 
   /// Signed distance [m] from p to a closed mesh, negative inside (faces counter-clockwise from outside).
   /// The sign comes from the angle-weighted pseudo-normal of the closest feature (face, edge or vertex),

@@ -38,9 +38,92 @@ struct CollisionResult {
 
 /// Finds the intersecting triangle pairs of mesh `a` (in the world frame) and mesh `b`, whose vertices
 /// are given in b's own frame and placed in the world by `pose_b` (x_world = pose_b · x_b). Appends to
-/// `result` after clearing it. Throws std::invalid_argument on an invalid request.
+/// `result` after clearing it. Throws std::invalid_argument on an invalid request and std::logic_error
+/// when a tree's boxes are stale (MeshBvh::set_vertices() without refit()).
 void collide(const MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
              const CollisionRequest& request, CollisionResult& result);
+
+/// Tuning of CoherentCollider.
+struct CoherentColliderOptions {
+  /// Candidate pairs are the face pairs whose boxes overlap once the deforming faces' boxes are grown by
+  /// this distance [m]; they stay complete for a face until it has moved by more than this relative to
+  /// the other mesh. Larger margins re-query less often but test more candidates. Default 0.5 mm.
+  double margin = 5e-4;
+  /// When more than this fraction of the deforming faces has moved beyond the margin, all candidates
+  /// are found again by one simultaneous descent of both trees instead of one descent per face.
+  /// Default 0.1.
+  double rebuild_fraction = 0.1;
+
+  /// True when the options are usable; otherwise says why in `why` (when not null).
+  bool is_valid(std::string* why) const;
+};
+
+/// Counters of a CoherentCollider since its construction or reset().
+struct CoherenceStatistics {
+  long queries = 0;          ///< calls of collide()
+  long full_queries = 0;     ///< queries that found all candidates again by a simultaneous descent
+  long requeried_faces = 0;  ///< faces whose candidates were found again by a descent of their own
+  int candidates = 0;        ///< candidate pairs held after the last query
+};
+
+/// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b`, from one time step to the
+/// next (temporal coherence). A query keeps, for every face of `a`, the faces of `b` whose boxes meet its
+/// box grown by the margin, and the face's corners in b's frame at that time. A later query tests only
+/// these candidates, after checking that no corner of the face has moved by more than the margin relative
+/// to `b` (displacement in b's frame, so poses of `b` are covered); faces that have moved further are
+/// queried again by a descent of `b`'s tree with their current box. If a triangle pair intersects now,
+/// its deforming face is within the face's displacement of where it was, so its grown box met the
+/// rigid face's box then: the answer is the same set of pairs as collide() gives, by construction
+/// (checked against it and brute force by the tests), with the same triangle test.
+/// Not thread-safe; one collider per pair of meshes.
+class CoherentCollider {
+ public:
+  /// Tuning (see CoherentColliderOptions).
+  using Options = CoherentColliderOptions;
+
+  /// Throws std::invalid_argument naming the bad field when `options` is not valid.
+  explicit CoherentCollider(const Options& options = Options());
+
+  /// The pairs collide(a, b, pose_b, CollisionRequest{}, result) finds (in another order), except those
+  /// whose face of `a` is ignored (set_ignored_faces). `a`'s boxes may be stale (MeshBvh::set_vertices):
+  /// they are refitted only when all candidates are found again. `result` is cleared first; box_tests
+  /// and triangle_tests count this query's work. A different pair of trees, a change of `b`'s vertices
+  /// (MeshBvh::version()) or of `a`'s face count starts afresh. Allocates only while the candidate
+  /// lists grow. Throws std::out_of_range when an ignored face id is not a face of `a`.
+  void collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b, CollisionResult& result);
+
+  /// Faces of `a` that never collide with `b` (e.g. tongue faces attached to the jaw). Replaces the
+  /// previous set; the candidates are found afresh at the next query.
+  void set_ignored_faces(const std::vector<int>& faces);
+  /// The ignored faces of `a`, as given.
+  const std::vector<int>& ignored_faces() const { return ignored_list_; }
+
+  /// Forgets the candidates (the next query finds them all again) and zeroes the statistics.
+  void reset();
+
+  /// Counters since construction or reset().
+  const CoherenceStatistics& statistics() const { return statistics_; }
+  /// The options in use.
+  const Options& options() const { return options_; }
+
+ private:
+  void full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b, CollisionResult& result);
+  void face_query(int face, const MeshBvh& b, CollisionResult& result);
+
+  Options options_;
+  CoherenceStatistics statistics_;
+  const MeshBvh* a_ = nullptr;
+  const MeshBvh* b_ = nullptr;
+  long b_version_ = -1;
+  bool valid_ = false;
+  Eigen::Matrix3Xd local_;                              // a's vertices in b's frame, this query
+  Eigen::Matrix<double, 9, Eigen::Dynamic> reference_;  // per face: its corners in b's frame when queried
+  std::vector<std::vector<int>> candidates_;            // per face of a: faces of b
+  std::vector<int> stale_;                              // faces that moved beyond the margin
+  std::vector<int> ignored_list_;
+  std::vector<char> ignored_;  // per face of a, built at the first query
+  std::vector<int> stack_;     // nodes of b in a single-face descent
+};
 
 /// The same answer by testing every pair of faces (O(m_a m_b)); the reference for tests and benchmarks.
 void collide_brute_force(const Eigen::Matrix3Xd& Va, const Eigen::Matrix3Xi& Fa, const Eigen::Matrix3Xd& Vb,

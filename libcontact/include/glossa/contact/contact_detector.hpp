@@ -103,6 +103,12 @@ struct ContactDetectorOptions {
   /// Check every flood-filled vertex against the penetrated rigid faces (step 3). Default on; turn
   /// off only for closed rigid meshes that are known to give closed contours.
   bool check_flood_fill = true;
+  /// Temporal coherence (step 1): keep each body's candidate triangle pairs from one detection to the
+  /// next (CoherentCollider), and start each vertex's closest-point search from its last rigid face.
+  /// Same answers as a full query; off runs the full tree descent at every detection. Default on.
+  bool temporal_coherence = true;
+  /// Margin and rebuild threshold of the candidate pairs (used when temporal_coherence is on).
+  CoherentColliderOptions coherence;
 
   /// True when the options are usable; otherwise says why in `why` (when not null).
   bool is_valid(std::string* why) const;
@@ -132,7 +138,19 @@ class ContactDetector {
   /// Places rigid body `body` in the world: x_world = pose · x_body. Throws std::out_of_range.
   void set_pose(int body, const Eigen::Isometry3d& pose);
 
-  /// Moves the deforming surface to X (3 × n) [m] and refits its tree (no allocation).
+  /// Deforming-surface vertices that body `body` never pushes: vertices attached to it (the tongue
+  /// nodes fixed to the mandible, seed 000), which move with it and start inside or on it. The faces
+  /// around them do not collide with the body, the vertices are neither reported nor flood-filled
+  /// through, and the contacts of the other bodies are unaffected. Replaces the previous set (empty =
+  /// none). Throws std::out_of_range naming a bad body or vertex id.
+  void set_ignored_vertices(int body, const std::vector<int>& vertices);
+  /// Number of faces of the deforming surface that body `body` ignores (those around its ignored
+  /// vertices). Throws std::out_of_range.
+  int num_ignored_faces(int body) const;
+
+  /// Moves the deforming surface to X (3 × n) [m]. A copy: its tree is refitted only when a detection
+  /// needs the boxes (always without temporal coherence; with it, only when a body's candidates are
+  /// found again). No allocation. Throws std::invalid_argument when X has the wrong number of columns.
   void update(const Eigen::Matrix3Xd& X);
 
   /// Runs the detection on the current positions and fills `result` (cleared first). Allocates only
@@ -145,8 +163,10 @@ class ContactDetector {
   const Eigen::Matrix3Xi& faces() const { return tree_.faces(); }
   /// Edge topology of the deforming surface.
   const MeshTopology& topology() const { return topology_; }
-  /// The deforming surface's tree.
+  /// The deforming surface's tree; its boxes are refitted lazily (tree().is_fitted() tells).
   const MeshBvh& tree() const { return tree_; }
+  /// Candidate-pair statistics of rigid body `body` (temporal coherence). Throws std::out_of_range.
+  const CoherenceStatistics& coherence_statistics(int body) const;
   /// Number of rigid bodies.
   int num_bodies() const { return static_cast<int>(bodies_.size()); }
   /// Name given to rigid body `body`.
@@ -162,7 +182,7 @@ class ContactDetector {
   struct Body;
   struct EdgeCrossing;
   void detect_body(int body, ContactResult& result);
-  bool classify_vertex(const Body& body, int vertex, VertexContact* contact) const;
+  bool classify_vertex(Body& body, int vertex, VertexContact* contact);
   void feature_contact(int body, int face, int rigid_face, ContactResult& result);
   void rigid_vertex_contact(int body, int face, int rigid_face, ContactResult& result);
   void store_feature(int body, int face, int rigid_face, int rigid_vertex, const Eigen::Vector3d& weights,

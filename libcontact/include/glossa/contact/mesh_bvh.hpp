@@ -41,6 +41,23 @@ class MeshBvh {
   /// Throws std::invalid_argument when V has the wrong number of columns.
   void refit(const Eigen::Matrix3Xd& V);
 
+  /// Moves the vertices to V (3 × n, same n) without refitting: a copy, for users that refit only when a
+  /// traversal needs the boxes (CoherentCollider answers most queries without them). Until the next
+  /// refit(), is_fitted() is false, the boxes and the FCL model describe the old shape, and collide()
+  /// refuses the tree. No allocation. Throws std::invalid_argument when V has the wrong number of columns.
+  void set_vertices(const Eigen::Matrix3Xd& V);
+
+  /// Refits the boxes (and the FCL model) to the current vertices when set_vertices() moved them since
+  /// the last fit; does nothing otherwise. No allocation.
+  void refit();
+
+  /// True when the boxes and the FCL model match the current vertices.
+  bool is_fitted() const { return fitted_; }
+
+  /// Counts the changes of the vertices (refit(V), set_vertices(), rebuild()), so that caches built on
+  /// the tree can tell that it moved.
+  long version() const { return version_; }
+
   /// Rebuilds the tree (new splits and axes) for the current vertices V (3 × n); allocates.
   void rebuild(const Eigen::Matrix3Xd& V);
 
@@ -77,7 +94,8 @@ class MeshBvh {
   /// Face ids in the order of the leaves: the faces under any node are contiguous in it.
   const std::vector<int>& leaf_order() const { return order_; }
 
-  /// The underlying FCL model, kept in sync by refit(), e.g. for fcl::collide() or fcl::distance().
+  /// The underlying FCL model, kept in sync by refit() (not by set_vertices()), e.g. for fcl::collide()
+  /// or fcl::distance().
   const FclBvh& fcl_model() const { return *model_; }
   /// Mutable FCL model, e.g. to compare with FCL's own update/refit. Writing through it breaks the
   /// tree's invariants until the next refit() or rebuild().
@@ -85,6 +103,7 @@ class MeshBvh {
 
  private:
   void build();
+  void fit();
   void refit_boxes();
 
   Eigen::Matrix3Xd V_;
@@ -95,6 +114,8 @@ class MeshBvh {
   // Unique vertex ids under each node (CSR), so that a refit projects each vertex once per level.
   std::vector<int> node_vertex_offsets_;
   std::vector<int> node_vertices_;
+  bool fitted_ = true;
+  long version_ = 0;
 };
 
 }  // namespace glossa::contact

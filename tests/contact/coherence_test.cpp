@@ -1,0 +1,305 @@
+// Temporal coherence: the cached candidate pairs, warm-started closest points and lazily refitted trees
+// must give exactly the answers of the full queries, on random deformations with small and large steps
+// and moving rigid bodies; and the option to ignore attached vertices.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <glossa/contact/closest_point.hpp>
+#include <glossa/contact/collision.hpp>
+#include <glossa/contact/contact_detector.hpp>
+#include <glossa/contact/contact_projection.hpp>
+#include <random>
+#include <set>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "contact_test_meshes.hpp"
+
+namespace glossa::contact {
+namespace {
+
+std::vector<std::pair<int, int>> sorted_pairs(const CollisionResult& r) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& p : r.pairs) out.emplace_back(p.face_a, p.face_b);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// A random rigid pose near `centre`, rotated by up to `angle` [rad] about a random axis.
+Eigen::Isometry3d random_pose(std::mt19937& rng, const Eigen::Vector3d& centre, double shift, double angle) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+  pose.linear() = Eigen::AngleAxisd(angle * u(rng), axis).toRotationMatrix();
+  pose.translation() = centre + shift * Eigen::Vector3d(u(rng), u(rng), u(rng));
+  return pose;
+}
+
+TEST(CoherentCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
+  std::mt19937 rng(101);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
+  const TriangleMesh rigid = test::icosphere(2, 0.015, Eigen::Vector3d::Zero());
+  MeshBvh tree(soft.vertices, soft.faces);
+  MeshBvh reference_tree(soft.vertices, soft.faces);
+  const MeshBvh rigid_tree(rigid.vertices, rigid.faces);
+  CoherentColliderOptions options;
+  options.margin = 1e-3;
+  CoherentCollider collider(options);
+  CollisionResult coherent, full, brute;
+  Eigen::Matrix3Xd X = soft.vertices;
+  Eigen::Isometry3d pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.0, 0.0);
+  int total_pairs = 0;
+  for (int step = 0; step < 120; ++step) {
+    // Mostly small smooth steps (the cache holds), a few vertices kicked far now and then (partial
+    // re-query of their faces), and large jumps of the whole surface or of the rigid body (full query).
+    const double amplitude = step % 17 == 0 ? 3e-3 : 2e-4;
+    X = test::deform(X, amplitude, 0.02, rng);
+    if (step % 5 == 0)
+      X.col(static_cast<int>(std::abs(u(rng)) * (X.cols() - 1))) += 3e-3 * Eigen::Vector3d::UnitX();
+    if (step % 23 == 0) {
+      pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.003, 0.5);
+    } else {
+      // Small drift of the rigid body: rotation and translation within the margin.
+      Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+      delta.linear() =
+          Eigen::AngleAxisd(0.002, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+      pose = delta * pose;
+      pose.translation() += 1e-4 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    }
+    tree.set_vertices(X);
+    collider.collide(tree, rigid_tree, pose, coherent);
+    reference_tree.refit(X);
+    collide(reference_tree, rigid_tree, pose, CollisionRequest{}, full);
+    collide_brute_force(X, soft.faces, rigid.vertices, rigid.faces, pose, brute);
+    ASSERT_EQ(sorted_pairs(coherent), sorted_pairs(brute)) << "step " << step;
+    ASSERT_EQ(sorted_pairs(full), sorted_pairs(brute)) << "step " << step;
+    total_pairs += static_cast<int>(brute.pairs.size());
+  }
+  EXPECT_GT(total_pairs, 1000);  // the sphere does intersect the body along the motion
+  const CoherenceStatistics& st = collider.statistics();
+  EXPECT_EQ(st.queries, 120);
+  // All three paths ran: cached candidates only, single-face re-queries, full queries.
+  EXPECT_GT(st.full_queries, 3);
+  EXPECT_LT(st.full_queries, 60);
+  EXPECT_GT(st.requeried_faces, 10);
+}
+
+TEST(CoherentCollider, IgnoredFacesAreLeftOutAndEverythingElseFound) {
+  std::mt19937 rng(103);
+  const TriangleMesh soft = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.015));
+  const TriangleMesh plane = test::grid_plane(12, 0.05, 0.0);
+  MeshBvh tree(soft.vertices, soft.faces);
+  const MeshBvh rigid_tree(plane.vertices, plane.faces);
+  std::vector<int> ignored;
+  std::set<int> ignored_set;
+  for (Eigen::Index f = 0; f < soft.faces.cols(); ++f)
+    if (soft.vertices(1, soft.faces(0, f)) > 0.0) {  // every face on one side (y > 0)
+      ignored.push_back(static_cast<int>(f));
+      ignored_set.insert(static_cast<int>(f));
+    }
+  CoherentCollider collider;
+  collider.set_ignored_faces(ignored);
+  CollisionResult coherent, brute;
+  for (int step = 0; step < 20; ++step) {
+    const Eigen::Matrix3Xd X = test::deform(soft.vertices, 3e-4, 0.02, rng);
+    tree.set_vertices(X);
+    collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), coherent);
+    collide_brute_force(X, soft.faces, plane.vertices, plane.faces, Eigen::Isometry3d::Identity(), brute);
+    std::vector<std::pair<int, int>> expected;
+    for (const auto& p : sorted_pairs(brute))
+      if (ignored_set.count(p.first) == 0) expected.push_back(p);
+    ASSERT_EQ(sorted_pairs(coherent), expected) << "step " << step;
+    ASSERT_GT(expected.size(), 10u);
+    ASSERT_LT(expected.size(), brute.pairs.size());
+  }
+  collider.set_ignored_faces({static_cast<int>(soft.faces.cols())});
+  EXPECT_THROW(collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), coherent),
+               std::out_of_range);
+  EXPECT_THROW(collider.set_ignored_faces({-1}), std::out_of_range);
+}
+
+TEST(CoherentCollider, OptionsAndStaleTrees) {
+  std::string why;
+  CoherentColliderOptions options;
+  EXPECT_TRUE(options.is_valid(&why));
+  options.margin = 0.0;
+  EXPECT_FALSE(options.is_valid(&why));
+  EXPECT_NE(why.find("margin"), std::string::npos);
+  EXPECT_THROW(CoherentCollider{options}, std::invalid_argument);
+  options = CoherentColliderOptions();
+  options.rebuild_fraction = 1.5;
+  EXPECT_FALSE(options.is_valid(&why));
+  EXPECT_NE(why.find("rebuild_fraction"), std::string::npos);
+
+  // A tree moved by set_vertices() is refused by collide() until refitted, and refit() is then exact.
+  std::mt19937 rng(107);
+  const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
+  const TriangleMesh rigid = test::icosphere(1, 0.015, Eigen::Vector3d(0.03, 0.0, 0.0));
+  MeshBvh tree(soft.vertices, soft.faces);
+  const MeshBvh rigid_tree(rigid.vertices, rigid.faces);
+  const Eigen::Matrix3Xd X = test::deform(soft.vertices, 0.004, 0.02, rng);
+  const long version = tree.version();
+  tree.set_vertices(X);
+  EXPECT_FALSE(tree.is_fitted());
+  EXPECT_GT(tree.version(), version);
+  CollisionResult a, b;
+  EXPECT_THROW(collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), CollisionRequest{}, a),
+               std::logic_error);
+  tree.refit();
+  EXPECT_TRUE(tree.is_fitted());
+  collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), CollisionRequest{}, a);
+  const MeshBvh rebuilt(X, soft.faces);
+  collide(rebuilt, rigid_tree, Eigen::Isometry3d::Identity(), CollisionRequest{}, b);
+  EXPECT_EQ(sorted_pairs(a), sorted_pairs(b));
+  EXPECT_THROW(tree.set_vertices(Eigen::Matrix3Xd::Zero(3, 4)), std::invalid_argument);
+}
+
+TEST(ClosestPointTree, HintGivesTheSameAnswerBitForBit) {
+  std::mt19937 rng(109);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const TriangleMesh sphere = test::icosphere(3, 0.02, Eigen::Vector3d::Zero());
+  const ClosestPointTree tree(sphere.vertices, sphere.faces);
+  std::uniform_int_distribution<int> face(0, static_cast<int>(sphere.faces.cols()) - 1);
+  int nearby_hints = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector3d p = 0.03 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const ClosestPoint plain = tree.closest_point(p);
+    // Random hints, the right face, and a neighbour's face (the warm start of the next step).
+    const int last = static_cast<int>(sphere.faces.cols()) - 1;
+    const int hint = i % 3 == 0 ? face(rng) : (i % 3 == 1 ? plain.face : last - plain.face);
+    nearby_hints += hint == plain.face ? 1 : 0;
+    const ClosestPoint hinted = tree.closest_point(p, -1.0, hint);
+    ASSERT_EQ(hinted.face, plain.face) << i;
+    ASSERT_EQ(hinted.squared_distance, plain.squared_distance) << i;
+    ASSERT_EQ(hinted.barycentric, plain.barycentric) << i;
+    // With a cut-off, the hint never admits anything beyond it.
+    const ClosestPoint cut = tree.closest_point(p, 0.002, hint);
+    const ClosestPoint cut_plain = tree.closest_point(p, 0.002);
+    ASSERT_EQ(cut.face, cut_plain.face) << i;
+  }
+  EXPECT_GT(nearby_hints, 600);
+  EXPECT_THROW(tree.closest_point(Eigen::Vector3d::Zero(), -1.0, static_cast<int>(sphere.faces.cols())),
+               std::invalid_argument);
+}
+
+// Everything a detection reports, in a canonical order, for comparing two detectors.
+struct Canonical {
+  std::vector<std::tuple<int, int, int>> pairs;
+  std::vector<std::tuple<int, int, int, double>> vertices;  // body, vertex, rigid face, depth
+  std::vector<std::tuple<int, int, int, double>> features;  // body, face, rigid face, gap
+  std::vector<std::tuple<int, int, double>> contour;        // body, edge, s
+  explicit Canonical(const ContactResult& r) {
+    for (const auto& p : r.pairs) pairs.emplace_back(p.body, p.deforming_face, p.rigid_face);
+    for (const auto& c : r.vertices) vertices.emplace_back(c.body, c.vertex, c.rigid_face, c.depth);
+    for (const auto& c : r.features) features.emplace_back(c.body, c.face, c.rigid_face, c.gap);
+    for (const auto& c : r.contour) contour.emplace_back(c.body, c.edge, c.s);
+    std::sort(pairs.begin(), pairs.end());
+    std::sort(vertices.begin(), vertices.end());
+    std::sort(features.begin(), features.end());
+    std::sort(contour.begin(), contour.end());
+  }
+};
+
+TEST(ContactDetector, CoherentDetectionEqualsFullDetection) {
+  std::mt19937 rng(113);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const TriangleMesh soft = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.017));
+  const TriangleMesh plane = test::grid_plane(10, 0.05, 0.0);
+  const TriangleMesh ball = test::icosphere(2, 0.012, Eigen::Vector3d::Zero());
+  ContactDetectorOptions full_options;
+  full_options.temporal_coherence = false;
+  ContactDetector coherent(soft.vertices, soft.faces);
+  ContactDetector full(soft.vertices, soft.faces, full_options);
+  for (ContactDetector* d : {&coherent, &full}) {
+    d->add_rigid_body(plane.vertices, plane.faces, "plane");
+    d->add_rigid_body(ball.vertices, ball.faces, "ball");
+  }
+  ContactResult a, b;
+  Eigen::Matrix3Xd X = soft.vertices;
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(0.026, 0.0, 0.02);
+  int total_vertices = 0;
+  for (int step = 0; step < 60; ++step) {
+    X = test::deform(X, step % 13 == 0 ? 2e-3 : 6e-5, 0.02, rng);
+    X.row(2).array() -= 2e-5;  // sinking slowly into the plane
+    pose.translation() += 1e-4 * Eigen::Vector3d(-1.0 + 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng));
+    pose.linear() = Eigen::AngleAxisd(0.001 * step, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (ContactDetector* d : {&coherent, &full}) {
+      d->set_pose(1, pose);
+      d->update(X);
+    }
+    coherent.detect(a);
+    full.detect(b);
+    const Canonical ca(a), cb(b);
+    ASSERT_EQ(ca.pairs, cb.pairs) << "step " << step;
+    ASSERT_EQ(ca.vertices, cb.vertices) << "step " << step;
+    ASSERT_EQ(ca.features, cb.features) << "step " << step;
+    ASSERT_EQ(ca.contour, cb.contour) << "step " << step;
+    ASSERT_EQ(a.max_depth, b.max_depth) << "step " << step;
+    total_vertices += static_cast<int>(a.vertices.size());
+  }
+  EXPECT_GT(total_vertices, 200);
+  EXPECT_GT(coherent.coherence_statistics(0).queries, coherent.coherence_statistics(0).full_queries * 3);
+  EXPECT_GT(coherent.coherence_statistics(1).queries, coherent.coherence_statistics(1).full_queries * 3);
+}
+
+TEST(ContactDetector, IgnoredVerticesAreNotPushedOutOfTheirBody) {
+  // A sphere sunk 5 mm into a plane; its lowest vertices are "attached" to the plane's body.
+  const TriangleMesh sphere = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.015));
+  const TriangleMesh plane = test::grid_plane(10, 0.05, 0.0);
+  std::vector<int> attached;
+  std::set<int> below, attached_set;
+  for (Eigen::Index v = 0; v < sphere.vertices.cols(); ++v) {
+    const double z = sphere.vertices(2, v);
+    if (z < -0.003) {
+      attached.push_back(static_cast<int>(v));
+      attached_set.insert(static_cast<int>(v));
+    }
+    if (z < -1e-9) below.insert(static_cast<int>(v));
+  }
+  ASSERT_GT(attached.size(), 5u);
+  for (const bool coherence : {true, false}) {
+    ContactDetectorOptions options;
+    options.temporal_coherence = coherence;
+    ContactDetector detector(sphere.vertices, sphere.faces, options);
+    const int body = detector.add_rigid_body(plane.vertices, plane.faces, "plane");
+    detector.set_ignored_vertices(body, attached);
+    EXPECT_GT(detector.num_ignored_faces(body), static_cast<int>(attached.size()));
+    ContactResult result;
+    detector.detect(result);
+    std::set<int> found;
+    for (const auto& c : result.vertices) found.insert(c.vertex);
+    // Exactly the vertices below the plane that are not attached (the ring between the attached cap and
+    // the contour), reached by the flood fill from the contour without crossing the attached ones.
+    std::set<int> expected;
+    for (const int v : below)
+      if (attached_set.count(v) == 0) expected.insert(v);
+    EXPECT_EQ(found, expected) << "coherence " << coherence;
+    EXPECT_GT(expected.size(), 10u);
+    for (const auto& p : result.pairs)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(attached_set.count(sphere.faces(k, p.deforming_face)), 0u);
+    // Projection moves the free ring onto the plane and leaves the attached cap where it is.
+    Eigen::Matrix3Xd X = sphere.vertices;
+    ContactProjection projection;
+    ProjectionSummary summary;
+    EXPECT_TRUE(projection.apply(detector, X, nullptr, &summary)) << summary.brief_report();
+    for (const int v : attached) EXPECT_TRUE(X.col(v) == sphere.vertices.col(v)) << v;
+    for (const int v : expected) EXPECT_GE(X(2, v), 0.0);
+    // Without the attachment the whole cap is pushed out.
+    detector.set_ignored_vertices(body, {});
+    EXPECT_EQ(detector.num_ignored_faces(body), 0);
+    detector.update(sphere.vertices);
+    detector.detect(result);
+    EXPECT_EQ(result.vertices.size(), below.size());
+    EXPECT_THROW(detector.set_ignored_vertices(body, {static_cast<int>(sphere.vertices.cols())}),
+                 std::out_of_range);
+    EXPECT_THROW(detector.set_ignored_vertices(body + 1, {}), std::out_of_range);
+  }
+}
+
+}  // namespace
+}  // namespace glossa::contact
