@@ -37,13 +37,12 @@ constexpr int kBucket = 4;
 // (columns), centre x_centre and half extents a, and a box with axes y_axis, centre y_centre and half
 // extents b, both in the same frame. Tests the 15 candidate axes with early exits.
 // Written out here because FCL's out-of-line version dominated the whole traversal in profiles.
+// The callers test the bounding spheres first (radius = |half extents|, stored per node), which rejects
+// most pairs far from contact in a few flops, before b's axes are transformed.
 bool boxes_disjoint(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, const Eigen::Vector3d& a,
                     const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre,
                     const Eigen::Vector3d& b) {
   const Eigen::Vector3d d = y_centre - x_centre;
-  // Bounding spheres first: about ten flops, and it rejects most pairs far from contact.
-  const double reach = a.norm() + b.norm();
-  if (d.squaredNorm() > reach * reach) return true;
   const Eigen::Vector3d T = x_axis.transpose() * d;
   Eigen::Matrix3d R, Rf;
   // Rows of R = Aᵀ B are formed only as the face axes of x need them, so early exits save work.
@@ -66,9 +65,10 @@ bool boxes_disjoint(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_cent
   return false;
 }
 
-bool boxes_disjoint(const fcl::OBBd& x, const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre,
-                    const Eigen::Vector3d& b) {
-  return boxes_disjoint(x.axis, x.To, x.extent, y_axis, y_centre, b);
+bool spheres_disjoint(const Eigen::Vector3d& x_centre, double x_radius, const Eigen::Vector3d& y_centre,
+                      double y_radius) {
+  const double reach = x_radius + y_radius;
+  return (y_centre - x_centre).squaredNorm() > reach * reach;
 }
 
 // The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
@@ -107,9 +107,14 @@ struct Traversal {
 
   const bool identity;  // b is in the world frame: skip the transform in every box test
 
-  bool overlap(const fcl::OBBd& x, const fcl::OBBd& y) const {
-    if (identity) return !boxes_disjoint(x, y.axis, y.To, y.extent);
-    return !boxes_disjoint(x, R * y.axis, R * y.To + t, y.extent);
+  bool overlap(const MeshBvh::Node& x, const MeshBvh::Node& y) const {
+    if (identity) {
+      if (spheres_disjoint(x.box.To, x.radius, y.box.To, y.radius)) return false;
+      return !boxes_disjoint(x.box.axis, x.box.To, x.box.extent, y.box.axis, y.box.To, y.box.extent);
+    }
+    const Eigen::Vector3d y_centre = R * y.box.To + t;
+    if (spheres_disjoint(x.box.To, x.radius, y_centre, y.radius)) return false;
+    return !boxes_disjoint(x.box.axis, x.box.To, x.box.extent, R * y.box.axis, y_centre, y.box.extent);
   }
 
   // Tests one face pair; returns false once max_pairs is reached, to unwind the recursion.
@@ -129,7 +134,7 @@ struct Traversal {
     ++result.box_tests;
     const MeshBvh::Node& na = a.node(i);
     const MeshBvh::Node& nb = b.node(j);
-    if (!overlap(na.box, nb.box)) return true;
+    if (!overlap(na, nb)) return true;
     const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
     if (na.num_faces * nb.num_faces <= kBucket) {
       // Below this size a plane-rejected triangle test is cheaper than the box tests of further descent.
@@ -180,6 +185,7 @@ namespace {
 // A displacement counts as within the margin up to this relative shortfall, which keeps rounding in the
 // frame change (about 1e-16 relative) from ever admitting a face that moved by exactly the margin.
 constexpr double kMarginSafety = 1e-9;
+constexpr double kSqrt3 = 1.7320508075688772;
 
 // Simultaneous descent of a (boxes grown by the margin) and b down to leaf pairs: every leaf pair whose
 // boxes overlap is a candidate.
@@ -191,6 +197,7 @@ struct CandidateTraversal {
   const bool identity;
   const double margin;
   const std::vector<char>& ignored;
+  const std::vector<char>& all_ignored;  // per node of a: every face under it is ignored
   std::vector<std::vector<int>>& candidates;
   int box_tests = 0;
 
@@ -198,11 +205,19 @@ struct CandidateTraversal {
     ++box_tests;
     const MeshBvh::Node& na = a.node(i);
     const MeshBvh::Node& nb = b.node(j);
+    if (na.face >= 0 ? ignored[na.face] != 0 : all_ignored[i] != 0) return;
     const Eigen::Vector3d grown = na.box.extent.array() + margin;
-    const bool disjoint =
-        identity ? boxes_disjoint(na.box.axis, na.box.To, grown, nb.box.axis, nb.box.To, nb.box.extent)
-                 : boxes_disjoint(na.box.axis, na.box.To, grown, R * nb.box.axis, R * nb.box.To + t,
-                                  nb.box.extent);
+    // |extent + margin| <= |extent| + sqrt(3) margin: a sphere at least as large as the grown box's.
+    const double grown_radius = na.radius + kSqrt3 * margin;
+    bool disjoint;
+    if (identity) {
+      disjoint = spheres_disjoint(na.box.To, grown_radius, nb.box.To, nb.radius) ||
+                 boxes_disjoint(na.box.axis, na.box.To, grown, nb.box.axis, nb.box.To, nb.box.extent);
+    } else {
+      const Eigen::Vector3d y_centre = R * nb.box.To + t;
+      disjoint = spheres_disjoint(na.box.To, grown_radius, y_centre, nb.radius) ||
+                 boxes_disjoint(na.box.axis, na.box.To, grown, R * nb.box.axis, y_centre, nb.box.extent);
+    }
     if (disjoint) return;
     const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
     if (leaf_a && leaf_b) {
@@ -246,9 +261,29 @@ void CoherentCollider::full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Iso
   a.refit();
   check_fitted(b, "b");
   for (auto& list : candidates_) list.clear();
-  CandidateTraversal traversal{
-      a,        b,          pose_b.linear(), pose_b.translation(), is_identity(pose_b), options_.margin,
-      ignored_, candidates_};
+  // Subtrees of a whose faces are all ignored are skipped whole (the attached part of a tongue lies in
+  // the jaw, where the descent would otherwise spend most of its box tests). Counted from the leaf
+  // order each time, since a rebuild() of a may have changed its tree.
+  const int num_nodes = a.num_nodes();
+  all_ignored_.resize(num_nodes);
+  ignored_prefix_.resize(a.num_faces() + 1);
+  ignored_prefix_[0] = 0;
+  for (int k = 0; k < a.num_faces(); ++k)
+    ignored_prefix_[k + 1] = ignored_prefix_[k] + ignored_[a.leaf_order()[k]];
+  for (int i = 0; i < num_nodes; ++i) {
+    const MeshBvh::Node& node = a.node(i);
+    all_ignored_[i] = ignored_prefix_[node.first_face + node.num_faces] - ignored_prefix_[node.first_face] ==
+                      node.num_faces;
+  }
+  CandidateTraversal traversal{a,
+                               b,
+                               pose_b.linear(),
+                               pose_b.translation(),
+                               is_identity(pose_b),
+                               options_.margin,
+                               ignored_,
+                               all_ignored_,
+                               candidates_};
   traversal.descend(0, 0);
   result.box_tests += traversal.box_tests;
   const Eigen::Matrix3Xi& F = a.faces();
@@ -278,6 +313,7 @@ void CoherentCollider::face_query(int face, const MeshBvh& b, CollisionResult& r
   // Grown by the margin, and by a rounding allowance of the projections.
   const Eigen::Vector3d extent = half.array() + (options_.margin + 1e-12 * half.maxCoeff());
   const Eigen::Vector3d centre = axes * (0.5 * (lo + hi));
+  const double radius = extent.norm();
   std::vector<int>& list = candidates_[face];
   list.clear();
   stack_.clear();
@@ -287,7 +323,9 @@ void CoherentCollider::face_query(int face, const MeshBvh& b, CollisionResult& r
     stack_.pop_back();
     ++result.box_tests;
     const MeshBvh::Node& nb = b.node(j);
-    if (boxes_disjoint(axes, centre, extent, nb.box.axis, nb.box.To, nb.box.extent)) continue;
+    if (spheres_disjoint(centre, radius, nb.box.To, nb.radius) ||
+        boxes_disjoint(axes, centre, extent, nb.box.axis, nb.box.To, nb.box.extent))
+      continue;
     if (nb.face >= 0) {
       list.push_back(nb.face);
     } else {

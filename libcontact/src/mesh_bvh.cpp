@@ -152,6 +152,7 @@ void MeshBvh::refit_boxes() {
     bv.rss.r = half[2];
     bv.rss.To = axes * Eigen::Vector3d(mid[0] - half[0], mid[1] - half[1], mid[2]);
     nodes_[i].box = bv.obb;
+    nodes_[i].radius = half.norm();
   }
   model_->computeLocalAABB();
 }

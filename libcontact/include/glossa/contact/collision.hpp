@@ -121,8 +121,10 @@ class CoherentCollider {
   std::vector<std::vector<int>> candidates_;            // per face of a: faces of b
   std::vector<int> stale_;                              // faces that moved beyond the margin
   std::vector<int> ignored_list_;
-  std::vector<char> ignored_;  // per face of a, built at the first query
-  std::vector<int> stack_;     // nodes of b in a single-face descent
+  std::vector<char> ignored_;        // per face of a, built at the first query
+  std::vector<char> all_ignored_;    // per node of a: all its faces ignored
+  std::vector<int> ignored_prefix_;  // ignored faces among the first k of a's leaf order
+  std::vector<int> stack_;           // nodes of b in a single-face descent
 };
 
 /// The same answer by testing every pair of faces (O(m_a m_b)); the reference for tests and benchmarks.

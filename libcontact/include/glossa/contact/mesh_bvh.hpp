@@ -75,6 +75,7 @@ class MeshBvh {
   /// memory traffic on meshes of a few thousand faces.
   struct Node {
     fcl::OBBd box;         ///< axes in columns, centre `To`, half extents [m]
+    double radius = 0.0;   ///< |half extents|: radius of the box's bounding sphere about `To` [m]
     int first_child = -1;  ///< first child of an inner node (the second is first_child + 1), −1 for leaves
     int face = -1;         ///< face id of a leaf, −1 for inner nodes
     int first_face = 0;    ///< the node's faces are leaf_order()[first_face, first_face + num_faces)
