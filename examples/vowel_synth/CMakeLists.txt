@@ -23,4 +23,29 @@ if(GLOSSA_BUILD_TESTS)
       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/test-output
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_vowel_synth_test.cmake)
   set_tests_properties(examples.vowel_synth PROPERTIES LABELS "examples" TIMEOUT 300)
+
+  # Tests of this program's own code, in tests/examples/vowel_synth/ (a folder the generic
+  # tests/examples/*_test.cpp globs do not see): *_test.cpp -> vowel_synth_tests (label "examples"),
+  # *_slowtest.cpp -> vowel_synth_slow_tests (label "examples-slow"), both linking the core library.
+  include(GoogleTest)
+  set(vowel_synth_tests_dir "${PROJECT_SOURCE_DIR}/tests/examples/vowel_synth")
+  file(GLOB vowel_synth_test_sources CONFIGURE_DEPENDS "${vowel_synth_tests_dir}/*_test.cpp")
+  file(GLOB vowel_synth_slow_test_sources CONFIGURE_DEPENDS "${vowel_synth_tests_dir}/*_slowtest.cpp")
+  if(vowel_synth_test_sources)
+    glossa_add_test_executable(vocal_tract vowel_synth_tests "examples" ${vowel_synth_test_sources})
+    target_link_libraries(vowel_synth_tests PRIVATE glossa_vowel_synth_core)
+  endif()
+  if(vowel_synth_slow_test_sources)
+    glossa_add_test_executable(vocal_tract vowel_synth_slow_tests "examples-slow" ${vowel_synth_slow_test_sources})
+    target_link_libraries(vowel_synth_slow_tests PRIVATE glossa_vowel_synth_core)
+  endif()
+
+  # --sequence end to end: a short /a/ -> /I/ utterance with --check (files, WAV length, formant tracks
+  # from the first vowel's static formants to the second's), and argument errors naming the item.
+  add_test(NAME examples.vowel_synth_sequence
+    COMMAND ${CMAKE_COMMAND}
+      -DPROGRAM=$<TARGET_FILE:glossa-vowel-synth>
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/sequence-test-output
+      -P ${vowel_synth_tests_dir}/run_sequence_test.cmake)
+  set_tests_properties(examples.vowel_synth_sequence PROPERTIES LABELS "examples" TIMEOUT 300)
 endif()

@@ -9,6 +9,7 @@
 //                      [--lip-aperture M] [--lip-protrusion M] [--f0 HZ] [--lung-pressure PA]
 //                      [--duration S] [--no-fit] [--model default] [--check]
 //                      [--sequence V:S[,V:S...]] [--transition S] [--fem-step S]
+//                      [--fem-newton full|linearized] [--factor-age N]
 //
 // With no arguments: the four vowels of seed 000 Table 1 (schwa, U, a, I), each with the Table 1
 // activations (jaw and lips at rest) and with fitted activations, written into vowels-out/.
@@ -70,11 +71,14 @@ void usage() {
       "usage: glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE]\n"
       "         [--jaw-angle RAD] [--lip-aperture M] [--lip-protrusion M] [--f0 HZ]\n"
       "         [--lung-pressure PA] [--duration S] [--no-fit] [--model default] [--check]\n"
-      "         [--sequence V:S[,V:S...]] [--transition S] [--fem-step S]\n"
+      "         [--sequence V:S[,V:S...]] [--transition S] [--fem-step S] [--fem-newton full|linearized]\n"
+      "         [--factor-age N]\n"
       "vowels: schwa U a I (default all); FILE: 'muscle value' lines (GGA ... VERT, activation 0..1)\n"
       "--sequence \"a:0.3,I:0.3\": dynamic utterance (vowel:seconds items); --transition: width of the\n"
-      "  raised-cosine posture ramps (default 0.08 s); --fem-step: dynamic FEM time step (default 0.005 "
-      "s)\n");
+      "  raised-cosine posture ramps (default 0.08 s); --fem-step: dynamic FEM time step (default 0.005 s);\n"
+      "  --fem-newton: Newton iterations per step (default full) or one linearised solve; --factor-age:\n"
+      "  later step matrices a factor preconditions (CG) before refactoring (default 4, 0: always "
+      "refactor)\n");
 }
 
 double number(const std::string& flag, const std::string& text) {
@@ -148,6 +152,20 @@ Arguments parse(int argc, char** argv) {
       a.sequence_options.transition = number(flag, value());
       if (!(a.sequence_options.transition >= 0.0 && a.sequence_options.transition <= 1.0))
         throw std::invalid_argument("--transition must be in [0, 1] s");
+    } else if (flag == "--fem-newton") {
+      const std::string m = value();
+      if (m == "full") {
+        a.sequence_options.integrator.newton = fem::NewtonMode::kFullNewton;
+      } else if (m == "linearized") {
+        a.sequence_options.integrator.newton = fem::NewtonMode::kLinearized;
+      } else {
+        throw std::invalid_argument("--fem-newton must be 'full' or 'linearized', got '" + m + "'");
+      }
+    } else if (flag == "--factor-age") {
+      const double n = number(flag, value());
+      if (!(n >= 0.0 && n <= 100.0 && n == std::floor(n)))
+        throw std::invalid_argument("--factor-age must be an integer in [0, 100]");
+      a.sequence_options.integrator.max_factor_age = static_cast<int>(n);
     } else if (flag == "--fem-step") {
       a.sequence_options.fem_step = number(flag, value());
       if (!(a.sequence_options.fem_step >= 1e-4 && a.sequence_options.fem_step <= 0.02))
