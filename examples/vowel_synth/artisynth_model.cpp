@@ -153,6 +153,7 @@ bool ArtisynthVowelModelOptions::is_valid(std::string* why) const {
   }
   if (!solver.is_valid(&reason)) return fail("solver: " + reason);
   if (activation_continuation_steps < 1) return fail("activation_continuation_steps must be >= 1");
+  if (!(max_jaw_step > 0.0)) return fail("max_jaw_step must be > 0 rad");
   if (!airway.is_valid(&reason)) return fail("airway: " + reason);
   if (!(guide.fan_step_deg > 0.0 && guide.fan_end_deg > guide.fan_start_deg && guide.probe_length > 0.0)) {
     return fail("guide: need fan_step_deg > 0, fan_end_deg > fan_start_deg, probe_length > 0");
@@ -168,13 +169,15 @@ bool ArtisynthVowelModelOptions::is_valid(std::string* why) const {
   if (!(pharynx_wall_offset >= 0.0 && pharynx_wall_offset < 0.01))
     return fail("pharynx_wall_offset must be in [0, 0.01) m");
   if (!(pharynx_depth > 0.0 && pharynx_depth < 0.15)) return fail("pharynx_depth must be in (0, 0.15) m");
+  if (!(sagittal_offset >= 0.0 && sagittal_offset < 1e-3))
+    return fail("sagittal_offset must be in [0, 1e-3) m");
   if (!formant_search.is_valid(&reason)) return fail("formant_search: " + reason);
   return true;
 }
 
 ArtisynthVowelModel::ArtisynthVowelModel(const std::filesystem::path& data_dir,
                                          const ArtisynthVowelModelOptions& options)
-    : options_(options) {
+    : data_dir_(data_dir), options_(options) {
   std::string why;
   if (!options_.is_valid(&why)) throw std::invalid_argument(why);
   const auto start = std::chrono::steady_clock::now();
@@ -215,6 +218,9 @@ ArtisynthVowelModel::ArtisynthVowelModel(const std::filesystem::path& data_dir,
   ph.top_z = landmarks_.pharynx_top_z;
   ph.bottom_z = rest_nodes_.row(2).minCoeff() - options_.pharynx_depth;
   pharynx_ = vt::build_pharyngeal_wall(ph);
+  cast_shift_ = Eigen::Translation3d(0.0, options_.sagittal_offset, 0.0);
+  palate_cast_ = vt::transformed(palate_, cast_shift_);
+  pharynx_cast_ = vt::transformed(pharynx_, cast_shift_);
 
   lip_params_ = options_.lips;
   lip_params_.mouth_z = 0.5 * (landmarks_.upper_incisor.z() + landmarks_.lower_incisor.z());
@@ -248,6 +254,9 @@ void ArtisynthVowelModel::set_jaw_and_lips(const Posture& posture) {
   jaw_pose_ = vt::jaw_pose(hinge, posture.jaw_angle);
   jaw_ = vt::transformed(jaw_rest_, jaw_pose_);
   lips_ = vt::build_lips(lip_params_, jaw_pose_);
+  jaw_cast_ = vt::transformed(jaw_, cast_shift_);
+  upper_lip_cast_ = vt::transformed(lips_.upper, cast_shift_);
+  lower_lip_cast_ = vt::transformed(lips_.lower, cast_shift_);
 }
 
 vt::AirwayGuide ArtisynthVowelModel::guide_for(const Posture& posture) const {
@@ -298,7 +307,10 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
     // activations and jaw opening go up in equal fractions, each solve from the previous equilibrium,
     // and a fraction that fails is halved.
     fem.set_frame_pose(jaw_frame, Eigen::Isometry3d::Identity());
-    double done = 0.0, step = 1.0 / options_.activation_continuation_steps;
+    const int fractions =
+        std::max(options_.activation_continuation_steps,
+                 static_cast<int>(std::ceil(std::abs(posture.jaw_angle) / options_.max_jaw_step)));
+    double done = 0.0, step = 1.0 / fractions;
     int iterations = 0;
     while (done < 1.0) {
       const double next = std::min(1.0, done + step);
@@ -327,14 +339,18 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
   r.tongue = rest_surface_;
   boundary_.update_vertices(r.nodes);
   r.tongue.vertices = boundary_.vertices;
+  const vt::TriangleMesh tongue_cast = vt::transformed(r.tongue, cast_shift_);
   vt::AirwayWalls walls;
-  walls.tongue = &r.tongue;
-  walls.palate = &palate_;
-  walls.pharynx = &pharynx_;
-  walls.jaw = &jaw_;
-  walls.upper_lip = &lips_.upper;
-  walls.lower_lip = &lips_.lower;
+  walls.tongue = &tongue_cast;
+  walls.palate = &palate_cast_;
+  walls.pharynx = &pharynx_cast_;
+  walls.jaw = &jaw_cast_;
+  walls.upper_lip = &upper_lip_cast_;
+  walls.lower_lip = &lower_lip_cast_;
   r.airway = vt::build_airway(walls, guide_for(posture), options_.airway);
+  // Back to the frame of the data (areas and tangents do not change under the translation).
+  r.airway.vertices.row(1).array() -= options_.sagittal_offset;
+  r.airway.centres.row(1).array() -= options_.sagittal_offset;
   r.tract = area_function_from_rings(r.airway);
   r.airway_seconds = seconds_since(start);
 

@@ -73,6 +73,10 @@ struct ArtisynthVowelModelOptions {
   /// A solve from rest ramps the activations and the jaw in this many equal fractions (halved on
   /// failure down to 1/64).
   int activation_continuation_steps = 3;
+  /// Largest jaw rotation of one continuation fraction [rad]: a wider opening takes more fractions (the
+  /// jaw frame drags 59 floor nodes; 0.08 rad in 3 fractions needs cuts and ≈ 90 Newton iterations,
+  /// in steps of 0.02 rad ≈ 40).
+  double max_jaw_step = 0.02;
   /// Airway rings (≥ 40, 17 cm from the glottis to just inside the lip front, 24 rays per ring).
   vocal_tract::AirwayOptions airway;
   /// Fan angles and probe length of the guide; the fan centre and the mouth fields are set from the
@@ -90,6 +94,12 @@ struct ArtisynthVowelModelOptions {
   vocal_tract::PharynxParameters pharynx = default_pharynx();
   double pharynx_wall_offset = 0.001;  ///< [m]
   double pharynx_depth = 0.07;         ///< how far the wall reaches below the lowest tongue node [m]
+  /// The rings are cast in the plane y = −sagittal_offset instead of y = 0 [m]: the ArtiSynth and Badin
+  /// meshes have vertices and edges exactly in y = 0, where the midsagittal rays would meet them edge-on
+  /// and a 1e-10 m asymmetry of the solve would decide whether a ray hits or slips through (changing F2
+  /// by 2 Hz between solves of the same posture). 10 µm keeps every such test well conditioned and
+  /// moves the areas by far less than the solver tolerance does.
+  double sagittal_offset = 1e-5;
   acoustics::FormantSearchOptions formant_search;  ///< formant search (physics = synthesizer's)
 
   /// Pharynx shape defaults here: radius 16 mm, wrap 90° (lateral walls 32 mm apart, reaching 16 mm in
@@ -118,6 +128,12 @@ class ArtisynthVowelModel {
 
   /// The tongue (FEM model, muscles, jaw and hyoid frames).
   muscle::TongueModel& tongue() { return *tongue_; }
+  /// The rest FEM mesh (hex8; element_sets: the 21 muscles), e.g. for writing `<vowel>.vtu` with
+  /// ForwardResult::nodes.
+  const fem::VolumeMesh& tongue_mesh() const { return tongue_->fem().mesh(); }
+  /// The data folder the model was loaded from (a second, independent model for another thread is
+  /// `ArtisynthVowelModel(m.data_dir(), m.options())`).
+  const std::filesystem::path& data_dir() const { return data_dir_; }
   /// The landmarks measured on the data.
   const ArtisynthLandmarks& landmarks() const { return landmarks_; }
   /// Boundary surface of the rest FEM mesh (triangles, outward) as used for the airway.
@@ -152,6 +168,7 @@ class ArtisynthVowelModel {
   void set_activations(const Eigen::VectorXd& activations);
   vocal_tract::AirwayGuide guide_for(const Posture& posture) const;
 
+  std::filesystem::path data_dir_;
   ArtisynthVowelModelOptions options_;
   std::unique_ptr<muscle::TongueModel> tongue_;
   std::unique_ptr<fem::StaticSolver> solver_;
@@ -165,6 +182,8 @@ class ArtisynthVowelModel {
   vocal_tract::TriangleMesh jaw_rest_;
   vocal_tract::TriangleMesh jaw_;
   vocal_tract::Lips lips_;
+  Eigen::Isometry3d cast_shift_ = Eigen::Isometry3d::Identity();  // walls → frame of the ray casts
+  vocal_tract::TriangleMesh palate_cast_, pharynx_cast_, jaw_cast_, upper_lip_cast_, lower_lip_cast_;
   vocal_tract::LipParameters lip_params_;
   Eigen::Isometry3d jaw_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Matrix3Xd rest_nodes_;

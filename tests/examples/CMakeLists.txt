@@ -15,8 +15,9 @@ if(examples_slow_test_sources)
 endif()
 
 # The vowel synthesizer's real-anatomy model (--model artisynth): compiled from examples/vowel_synth with
-# its own executable; FEM solves of the ArtiSynth tongue (skips without ../shared/data).
-glossa_add_test_executable(vocal_tract artisynth_model_tests "examples-slow"
+# its own executable; six FEM solves of the ArtiSynth tongue, ≈ 7 s CPU in Release (skips without
+# ../shared/data).
+glossa_add_test_executable(vocal_tract artisynth_model_tests "examples"
   "${CMAKE_CURRENT_SOURCE_DIR}/artisynth_model_test.cpp"
   "${PROJECT_SOURCE_DIR}/examples/vowel_synth/artisynth_model.cpp"
   "${PROJECT_SOURCE_DIR}/examples/vowel_synth/vowel_model.cpp")

@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <set>
+#include <sstream>
 
 #include "glossa_test_data.hpp"
 
@@ -156,13 +159,17 @@ TEST_F(ArtisynthModelTest, Table1VowelsOrderedAsInSeed000) {
 
 TEST_F(ArtisynthModelTest, WarmStartReachesTheSameEquilibrium) {
   const ForwardResult& i = result("I");
+  // From the /a/ equilibrium to /ɪ/ without continuation: the same state as the solve from rest.
   Posture p;
+  p.activations = vs::table1_activations("a");
+  model_->evaluate(p, false);
   p.activations = vs::table1_activations("I");
-  // The last solve may have been another posture: a warm start from it must land on the same state.
   const ForwardResult w = model_->evaluate(p, true);
   ASSERT_TRUE(w.fem.success());
-  EXPECT_LT((w.nodes - i.nodes).cwiseAbs().maxCoeff(), 2e-5);
-  EXPECT_NEAR(w.formants.frequencies[1], i.formants.frequencies[1], 5.0);
+  std::cout << "warm a -> I: " << w.fem.iterations << " iterations, " << w.fem_seconds
+            << " s, max node difference " << (w.nodes - i.nodes).cwiseAbs().maxCoeff() * 1e6 << " um\n";
+  EXPECT_LT((w.nodes - i.nodes).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_NEAR(w.formants.frequencies[1], i.formants.frequencies[1], 0.5);
 }
 
 TEST_F(ArtisynthModelTest, JawOpeningRotatesTheAttachmentsAboutTheCondyles) {
@@ -186,6 +193,21 @@ TEST_F(ArtisynthModelTest, JawOpeningRotatesTheAttachmentsAboutTheCondyles) {
   const ForwardResult& rest_r = result("rest");
   std::cout << "jaw 0.08: F1/F2 " << r.formants.frequencies[0] << " / " << r.formants.frequencies[1] << '\n';
   EXPECT_GT(r.formants.frequencies[0], rest_r.formants.frequencies[0]);
+}
+
+TEST_F(ArtisynthModelTest, WritesGeometryForParaViewAndASagittalPicture) {
+  const ForwardResult& r = result("rest");
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "glossa_artisynth_model_test";
+  std::filesystem::create_directories(dir);
+  const std::string vtk = (dir / "tract.vtk").string(), svg = (dir / "tract.svg").string();
+  model_->write_geometry(vtk, svg, r.tongue, r.airway);
+  std::ifstream in(vtk);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("part"), std::string::npos);
+  EXPECT_GT(std::filesystem::file_size(svg), 1000u);
+  EXPECT_THROW(model_->write_geometry("/nonexistent/dir/x.vtk", svg, r.tongue, r.airway), std::runtime_error);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(ArtisynthModelTest, BadPosturesAreRejectedNamingTheParameter) {
@@ -219,6 +241,14 @@ TEST(ArtisynthModelOptions, InvalidOptionsAndMissingDataAreReported) {
   o.tongue.functional_segments = true;
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("tongue"), std::string::npos) << why;
+  o = {};
+  o.max_jaw_step = 0.0;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("max_jaw_step"), std::string::npos) << why;
+  o = {};
+  o.sagittal_offset = -1e-5;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("sagittal_offset"), std::string::npos) << why;
   o = {};
   o.lip_depth = 0.0;
   EXPECT_FALSE(o.is_valid(&why));
