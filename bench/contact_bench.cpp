@@ -215,15 +215,17 @@ void BM_CollideOurs(benchmark::State& state) {
   const glossa::contact::MeshBvh body(r.vertices, r.faces);
   glossa::contact::CollisionResult result;
   int k = 0;
-  double pairs = 0, boxes = 0;
+  double pairs = 0, boxes = 0, triangles = 0;
   for (auto _ : state) {
     tongue.refit(g_scene->frames[k++ % kFrames]);
     glossa::contact::collide(tongue, body, Eigen::Isometry3d::Identity(), {}, result);
     pairs += static_cast<double>(result.pairs.size());
     boxes += result.box_tests;
+    triangles += result.triangle_tests;
   }
   state.counters["pairs"] = benchmark::Counter(pairs, benchmark::Counter::kAvgIterations);
   state.counters["box_tests"] = benchmark::Counter(boxes, benchmark::Counter::kAvgIterations);
+  state.counters["triangle_tests"] = benchmark::Counter(triangles, benchmark::Counter::kAvgIterations);
   state.SetLabel(rigid_name(static_cast<int>(state.range(0))));
 }
 BENCHMARK(BM_CollideOurs)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);

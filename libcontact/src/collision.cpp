@@ -186,11 +186,13 @@ namespace {
 // frame change (about 1e-16 relative) from ever admitting a face that moved by exactly the margin.
 constexpr double kMarginSafety = 1e-9;
 constexpr double kSqrt3 = 1.7320508075688772;
+// Node pairs with at most this many face pairs become candidates without descending further.
+constexpr int kCandidateBucket = 4;
 
 // Simultaneous descent of a (boxes grown by the margin) and b down to leaf pairs: every leaf pair whose
 // boxes overlap is a candidate.
 struct CandidateTraversal {
-  const MeshBvh& a;
+  MeshBvh& a;  // its boxes are fitted node by node as the descent reaches them
   const MeshBvh& b;
   const Eigen::Matrix3d R;
   const Eigen::Vector3d t;
@@ -203,6 +205,7 @@ struct CandidateTraversal {
 
   void descend(int i, int j) {
     ++box_tests;
+    a.fit_node(i);
     const MeshBvh::Node& na = a.node(i);
     const MeshBvh::Node& nb = b.node(j);
     if (na.face >= 0 ? ignored[na.face] != 0 : all_ignored[i] != 0) return;
@@ -220,8 +223,15 @@ struct CandidateTraversal {
     }
     if (disjoint) return;
     const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
-    if (leaf_a && leaf_b) {
-      if (!ignored[na.face]) candidates[na.face].push_back(nb.face);
+    if (na.num_faces * nb.num_faces <= kCandidateBucket) {
+      // Small node pairs: every face pair is a candidate (a triangle test per step is cheaper than the
+      // box tests of a descent to the leaves at every full query).
+      const std::vector<int>& oa = a.leaf_order();
+      const std::vector<int>& ob = b.leaf_order();
+      for (int p = na.first_face; p < na.first_face + na.num_faces; ++p) {
+        if (ignored[oa[p]]) continue;
+        for (int q = nb.first_face; q < nb.first_face + nb.num_faces; ++q) candidates[oa[p]].push_back(ob[q]);
+      }
       return;
     }
     if (leaf_b || (!leaf_a && na.box.extent.squaredNorm() >= nb.box.extent.squaredNorm())) {
@@ -258,7 +268,6 @@ void CoherentCollider::set_ignored_faces(const std::vector<int>& faces) {
 
 void CoherentCollider::full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
                                   CollisionResult& result) {
-  a.refit();
   check_fitted(b, "b");
   for (auto& list : candidates_) list.clear();
   // Subtrees of a whose faces are all ignored are skipped whole (the attached part of a tongue lies in

@@ -115,46 +115,50 @@ void MeshBvh::rebuild(const Eigen::Matrix3Xd& V) {
 
 void MeshBvh::refit_boxes() {
   const int num_bvs = model_->getNumBVs();
-  for (int i = 0; i < num_bvs; ++i) {
-    fcl::OBBRSSd& bv = model_->getBV(i).bv;
-    const Eigen::Matrix3d axes = bv.obb.axis;
-    // Scalar loop over raw coordinates: this is the whole cost of a refit, and Eigen's temporaries
-    // for a 3-vector min/max cost more than the arithmetic.
-    const double a00 = axes(0, 0), a10 = axes(1, 0), a20 = axes(2, 0);
-    const double a01 = axes(0, 1), a11 = axes(1, 1), a21 = axes(2, 1);
-    const double a02 = axes(0, 2), a12 = axes(1, 2), a22 = axes(2, 2);
-    double lo0 = std::numeric_limits<double>::infinity(), lo1 = lo0, lo2 = lo0;
-    double hi0 = -lo0, hi1 = -lo0, hi2 = -lo0;
-    const double* x = V_.data();
-    for (int k = node_vertex_offsets_[i]; k < node_vertex_offsets_[i + 1]; ++k) {
-      const double* p = x + 3 * node_vertices_[k];
-      const double s0 = a00 * p[0] + a10 * p[1] + a20 * p[2];
-      const double s1 = a01 * p[0] + a11 * p[1] + a21 * p[2];
-      const double s2 = a02 * p[0] + a12 * p[1] + a22 * p[2];
-      lo0 = std::min(lo0, s0);
-      hi0 = std::max(hi0, s0);
-      lo1 = std::min(lo1, s1);
-      hi1 = std::max(hi1, s1);
-      lo2 = std::min(lo2, s2);
-      hi2 = std::max(hi2, s2);
-    }
-    const Eigen::Vector3d lo(lo0, lo1, lo2), hi(hi0, hi1, hi2);
-    Eigen::Vector3d half = 0.5 * (hi - lo);
-    half.array() += kBoxInflation * half.maxCoeff() + std::numeric_limits<double>::denorm_min();
-    const Eigen::Vector3d mid = 0.5 * (hi + lo);
-    bv.obb.To = axes * mid;
-    bv.obb.extent = half;
-    // The rectangle-swept sphere on the same axes: a rectangle spanning the box in axes 0 and 1, swept by
-    // a sphere of the box's half depth, contains the box (looser than FCL's fit, but conservative).
-    bv.rss.axis = axes;
-    bv.rss.l[0] = 2.0 * half[0];
-    bv.rss.l[1] = 2.0 * half[1];
-    bv.rss.r = half[2];
-    bv.rss.To = axes * Eigen::Vector3d(mid[0] - half[0], mid[1] - half[1], mid[2]);
-    nodes_[i].box = bv.obb;
-    nodes_[i].radius = half.norm();
-  }
+  node_version_.resize(num_bvs);
+  for (int i = 0; i < num_bvs; ++i) fit_box(i);
   model_->computeLocalAABB();
+}
+
+void MeshBvh::fit_box(int i) {
+  fcl::OBBRSSd& bv = model_->getBV(i).bv;
+  const Eigen::Matrix3d axes = bv.obb.axis;
+  // Scalar loop over raw coordinates: this is the whole cost of a refit, and Eigen's temporaries
+  // for a 3-vector min/max cost more than the arithmetic.
+  const double a00 = axes(0, 0), a10 = axes(1, 0), a20 = axes(2, 0);
+  const double a01 = axes(0, 1), a11 = axes(1, 1), a21 = axes(2, 1);
+  const double a02 = axes(0, 2), a12 = axes(1, 2), a22 = axes(2, 2);
+  double lo0 = std::numeric_limits<double>::infinity(), lo1 = lo0, lo2 = lo0;
+  double hi0 = -lo0, hi1 = -lo0, hi2 = -lo0;
+  const double* x = V_.data();
+  for (int k = node_vertex_offsets_[i]; k < node_vertex_offsets_[i + 1]; ++k) {
+    const double* p = x + 3 * node_vertices_[k];
+    const double s0 = a00 * p[0] + a10 * p[1] + a20 * p[2];
+    const double s1 = a01 * p[0] + a11 * p[1] + a21 * p[2];
+    const double s2 = a02 * p[0] + a12 * p[1] + a22 * p[2];
+    lo0 = std::min(lo0, s0);
+    hi0 = std::max(hi0, s0);
+    lo1 = std::min(lo1, s1);
+    hi1 = std::max(hi1, s1);
+    lo2 = std::min(lo2, s2);
+    hi2 = std::max(hi2, s2);
+  }
+  const Eigen::Vector3d lo(lo0, lo1, lo2), hi(hi0, hi1, hi2);
+  Eigen::Vector3d half = 0.5 * (hi - lo);
+  half.array() += kBoxInflation * half.maxCoeff() + std::numeric_limits<double>::denorm_min();
+  const Eigen::Vector3d mid = 0.5 * (hi + lo);
+  bv.obb.To = axes * mid;
+  bv.obb.extent = half;
+  // The rectangle-swept sphere on the same axes: a rectangle spanning the box in axes 0 and 1, swept by
+  // a sphere of the box's half depth, contains the box (looser than FCL's fit, but conservative).
+  bv.rss.axis = axes;
+  bv.rss.l[0] = 2.0 * half[0];
+  bv.rss.l[1] = 2.0 * half[1];
+  bv.rss.r = half[2];
+  bv.rss.To = axes * Eigen::Vector3d(mid[0] - half[0], mid[1] - half[1], mid[2]);
+  nodes_[i].box = bv.obb;
+  nodes_[i].radius = half.norm();
+  node_version_[i] = version_;
 }
 
 int MeshBvh::num_nodes() const { return static_cast<int>(nodes_.size()); }

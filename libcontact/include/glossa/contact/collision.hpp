@@ -86,7 +86,8 @@ class CoherentCollider {
 
   /// The pairs collide(a, b, pose_b, CollisionRequest{}, result) finds (in another order), except those
   /// whose face of `a` is ignored (set_ignored_faces). `a`'s boxes may be stale (MeshBvh::set_vertices):
-  /// they are refitted only when all candidates are found again. `result` is cleared first; box_tests
+  /// only when all candidates are found again are they refitted, and then only those of the nodes the
+  /// descent visits (MeshBvh::fit_node). `result` is cleared first; box_tests
   /// and triangle_tests count this query's work. A different pair of trees, a change of `b`'s vertices
   /// (MeshBvh::version()) or of `a`'s face count starts afresh. Allocates only while the candidate
   /// lists grow. Throws std::out_of_range when an ignored face id is not a face of `a`.

@@ -54,6 +54,14 @@ class MeshBvh {
   /// True when the boxes and the FCL model match the current vertices.
   bool is_fitted() const { return fitted_; }
 
+  /// Refits the box of node `i` alone to the current vertices, when set_vertices() moved them since it
+  /// was last fitted (the FCL model is left alone). A traversal that calls it for every node it visits
+  /// gets exactly the boxes of a full refit, at the cost of the nodes it visits only (CoherentCollider
+  /// does this). No allocation.
+  void fit_node(int i) {
+    if (node_version_[i] != version_) fit_box(i);
+  }
+
   /// Counts the changes of the vertices (refit(V), set_vertices(), rebuild()), so that caches built on
   /// the tree can tell that it moved.
   long version() const { return version_; }
@@ -106,6 +114,7 @@ class MeshBvh {
   void build();
   void fit();
   void refit_boxes();
+  void fit_box(int i);
 
   Eigen::Matrix3Xd V_;
   Eigen::Matrix3Xi F_;
@@ -117,6 +126,7 @@ class MeshBvh {
   std::vector<int> node_vertices_;
   bool fitted_ = true;
   long version_ = 0;
+  std::vector<long> node_version_;  // version_ of the vertices each box was last fitted to
 };
 
 }  // namespace glossa::contact
