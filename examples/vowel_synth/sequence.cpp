@@ -315,7 +315,10 @@ SequenceResult run_sequence(VowelModel& model, const PostureSchedule& schedule, 
       r.formants(row, j) = f.frequencies[j];
     r.activations.row(row) = sim.muscles().activations().transpose();
     r.jaw_lips.row(row) << posture.jaw_angle, posture.lip_aperture, posture.lip_protrusion;
-    r.max_displacement[row] = (fem.positions() - start.nodes).colwise().norm().maxCoeff();
+    double largest = 0.0;  // a loop, not a temporary 3 × n matrix
+    for (Eigen::Index n = 0; n < start.nodes.cols(); ++n)
+      largest = std::max(largest, (fem.positions().col(n) - start.nodes.col(n)).norm());
+    r.max_displacement[row] = largest;
   };
   auto t0 = std::chrono::steady_clock::now();
   record(0, 0.0, start.tract,

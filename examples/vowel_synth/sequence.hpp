@@ -154,6 +154,9 @@ using SequenceProgress = std::function<void(int, int, double)>;
 /// Runs the utterance of `schedule` on `model`'s tongue simulation. `start` must be the static
 /// equilibrium of the schedule's first posture computed by `model.evaluate(posture, false)` (so the
 /// run does not depend on anything evaluated before). Leaves the model's simulation in the final state.
+/// Every buffer of the results, the synthesizer and the integrator are allocated before the time loop;
+/// the per-sample synthesis and the FEM step do not allocate, but the per-step airway rebuild and formant
+/// search of glossa::vocal_tract / glossa::acoustics return new objects (tens of kB per 5 ms step).
 /// @throws std::invalid_argument on invalid options or a `start` that does not match the model.
 SequenceResult run_sequence(VowelModel& model, const PostureSchedule& schedule, const ForwardResult& start,
                             const SequenceOptions& options = {}, const SequenceProgress& progress = {});

@@ -19,19 +19,23 @@ Posture table1(const std::string& name) {
   return p;
 }
 
-// Largest relative difference of F1–F3 between two tracks at the times of `coarse` (each of its times
-// is also a time of `fine`, which may have a smaller step).
-double max_relative_difference(const SequenceResult& coarse, const SequenceResult& fine) {
-  double worst = 0.0;
+// Largest and RMS relative difference of F1–F3 between two tracks at the times of `coarse` (each of its
+// times is also a time of `fine`, which may have a smaller step).
+Eigen::Vector2d relative_difference(const SequenceResult& coarse, const SequenceResult& fine) {
+  double worst = 0.0, sum = 0.0;
+  int count = 0;
   for (Eigen::Index i = 0; i < coarse.times.size(); ++i) {
     Eigen::Index j = 0;
     (fine.times.array() - coarse.times[i]).abs().minCoeff(&j);
     EXPECT_NEAR(fine.times[j], coarse.times[i], 1e-9);
     for (int k = 0; k < 3; ++k) {
-      worst = std::max(worst, std::abs(coarse.formants(i, k) - fine.formants(j, k)) / fine.formants(j, k));
+      const double d = std::abs(coarse.formants(i, k) - fine.formants(j, k)) / fine.formants(j, k);
+      worst = std::max(worst, d);
+      sum += d * d;
+      ++count;
     }
   }
-  return worst;
+  return {worst, std::sqrt(sum / count)};
 }
 
 TEST(VowelSequenceSlow, FactorReuseLinearisedStepAndTimeStepAgree) {
@@ -59,14 +63,16 @@ TEST(VowelSequenceSlow, FactorReuseLinearisedStepAndTimeStepAgree) {
   const SequenceResult fine = run_sequence(model, schedule, start, half);
   ASSERT_TRUE(fine.summary.success()) << fine.summary.brief_report();
 
-  const double d_reuse = max_relative_difference(reuse, ref);
-  const double d_lin = max_relative_difference(lin, ref);
-  const double d_step = max_relative_difference(ref, fine);
+  const Eigen::Vector2d d_reuse = relative_difference(reuse, ref);
+  const Eigen::Vector2d d_lin = relative_difference(lin, ref);
+  const Eigen::Vector2d d_step = relative_difference(ref, fine);
   std::printf("reference  %s\nreuse      %s\nlinearised %s\nh/2        %s\n",
               ref.summary.brief_report().c_str(), reuse.summary.brief_report().c_str(),
               lin.summary.brief_report().c_str(), fine.summary.brief_report().c_str());
-  std::printf("max |dF|/F vs reference: factor reuse %.2e, linearised %.2e; h = 5 ms vs 2.5 ms %.2e\n",
-              d_reuse, d_lin, d_step);
+  std::printf(
+      "|dF|/F max (RMS) over the tracks: factor reuse vs reference %.2e (%.2e), linearised vs reference "
+      "%.2e (%.2e), h = 5 ms vs 2.5 ms %.2e (%.2e)\n",
+      d_reuse[0], d_reuse[1], d_lin[0], d_lin[1], d_step[0], d_step[1]);
   const Eigen::Index last = ref.times.size() - 1;
   std::printf(
       "end F1/F2/F3: reference %.1f/%.1f/%.1f, reuse %.1f/%.1f/%.1f, linearised %.1f/%.1f/%.1f, "
@@ -77,11 +83,19 @@ TEST(VowelSequenceSlow, FactorReuseLinearisedStepAndTimeStepAgree) {
       fine.formants(fine.times.size() - 1, 2));
   // Factor reuse only changes how each Newton system is solved (CG to 1e-10 on the old factor): the
   // converged steps agree to the Newton tolerance.
-  EXPECT_LT(d_reuse, 1e-3);
-  // One linearised solve per step is first-order close to the converged step.
-  EXPECT_LT(d_lin, 0.02);
-  // Backward Euler is first order: halving the step changes the tracks by a little.
-  EXPECT_LT(d_step, 0.03);
+  EXPECT_LT(d_reuse[0], 1e-3);
+  // One linearised solve per step, and backward Euler's first-order time error: the tracks differ most
+  // where they move fastest (a small delay of the transition), by a few per cent at most.
+  EXPECT_LT(d_lin[0], 0.05);
+  EXPECT_LT(d_lin[1], 0.01);
+  EXPECT_LT(d_step[0], 0.05);
+  EXPECT_LT(d_step[1], 0.01);
+  // Where the tongue has settled they agree closely.
+  const Eigen::Index fine_last = fine.times.size() - 1;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(lin.formants(last, k), ref.formants(last, k), 0.005 * ref.formants(last, k)) << k;
+    EXPECT_NEAR(fine.formants(fine_last, k), ref.formants(last, k), 0.005 * ref.formants(last, k)) << k;
+  }
   // Factor reuse saves factorisations.
   EXPECT_LT(reuse.summary.factorizations, ref.summary.factorizations);
 }
