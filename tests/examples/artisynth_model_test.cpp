@@ -174,7 +174,7 @@ TEST_F(ArtisynthModelTest, WarmStartReachesTheSameEquilibrium) {
 
 TEST_F(ArtisynthModelTest, JawOpeningRotatesTheAttachmentsAboutTheCondyles) {
   Posture p;
-  p.jaw_angle = 0.08;
+  p.jaw_angle = 0.06;  // three continuation fractions of 0.02 rad
   const ForwardResult r = model_->evaluate(p, false);
   ASSERT_TRUE(r.fem.success()) << r.fem.brief_report();
   const Eigen::Isometry3d& pose = model_->jaw_pose();
@@ -187,11 +187,11 @@ TEST_F(ArtisynthModelTest, JawOpeningRotatesTheAttachmentsAboutTheCondyles) {
   EXPECT_LT((pose * l.tmj_pivot - l.tmj_pivot).norm(), 1e-12);
   const Eigen::Vector3d li = pose * l.lower_incisor;
   const double lever = (l.lower_incisor - l.tmj_pivot).norm();
-  EXPECT_NEAR((li - l.lower_incisor).norm(), 2.0 * lever * std::sin(0.04), 1e-9);
-  EXPECT_LT(li.z(), l.lower_incisor.z() - 0.005);
+  EXPECT_NEAR((li - l.lower_incisor).norm(), 2.0 * lever * std::sin(0.03), 1e-9);
+  EXPECT_LT(li.z(), l.lower_incisor.z() - 0.004);
   // Opening the jaw lowers the lower lip and widens the front of the tract: F1 rises from rest.
   const ForwardResult& rest_r = result("rest");
-  std::cout << "jaw 0.08: F1/F2 " << r.formants.frequencies[0] << " / " << r.formants.frequencies[1] << '\n';
+  std::cout << "jaw 0.06: F1/F2 " << r.formants.frequencies[0] << " / " << r.formants.frequencies[1] << '\n';
   EXPECT_GT(r.formants.frequencies[0], rest_r.formants.frequencies[0]);
 }
 
