@@ -298,6 +298,7 @@ void CoherentCollider::full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Iso
   const Eigen::Matrix3Xi& F = a.faces();
   for (Eigen::Index f = 0; f < F.cols(); ++f)
     for (int k = 0; k < 3; ++k) reference_.block<3, 1>(3 * k, f) = local_.col(F(k, f));
+  std::fill(retest_.begin(), retest_.end(), 1);
   ++statistics_.full_queries;
   valid_ = true;
 }
@@ -343,6 +344,7 @@ void CoherentCollider::face_query(int face, const MeshBvh& b, CollisionResult& r
     }
   }
   for (int k = 0; k < 3; ++k) reference_.block<3, 1>(3 * k, face) = local_.col(F(k, face));
+  retest_[face] = 1;
   ++statistics_.requeried_faces;
 }
 
@@ -357,6 +359,9 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
     b_version_ = b.version();
     valid_ = false;
     candidates_.resize(m);
+    hits_.resize(m);
+    retest_.assign(m, 1);
+    has_previous_ = false;
     reference_.resize(9, m);
     stale_.reserve(m);
     ignored_.clear();
@@ -405,14 +410,38 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
   }
   if (!valid_) full_query(a, b, pose_b, result);
 
+  // A face whose corners and candidates are exactly those of the last query (and b's pose too) has
+  // exactly the same hits: between the rounds of a projection only the projected vertices move, so
+  // only their faces are tested again.
+  const bool same_pose = has_previous_ && pose_b.matrix() == previous_pose_.matrix();
+  if (previous_.cols() != X.cols()) {
+    previous_.resize(3, X.cols());
+    has_previous_ = false;
+  }
+  vertex_moved_.resize(X.cols());
+  for (Eigen::Index v = 0; v < X.cols(); ++v)
+    vertex_moved_[v] = !same_pose || !has_previous_ || X.col(v) != previous_.col(v);
   int candidates = 0;
   for (int f = 0; f < m; ++f) {
+    candidates += static_cast<int>(candidates_[f].size());
+    std::vector<int>& hits = hits_[f];
+    if (!retest_[f] && !vertex_moved_[F(0, f)] && !vertex_moved_[F(1, f)] && !vertex_moved_[F(2, f)]) {
+      for (const int fb : hits) result.pairs.push_back({f, fb});
+      continue;
+    }
+    retest_[f] = 0;
+    hits.clear();
     for (const int fb : candidates_[f]) {
       ++result.triangle_tests;
-      if (faces_intersect(a, b, identity, R, t, f, fb)) result.pairs.push_back({f, fb});
+      if (faces_intersect(a, b, identity, R, t, f, fb)) {
+        result.pairs.push_back({f, fb});
+        hits.push_back(fb);
+      }
     }
-    candidates += static_cast<int>(candidates_[f].size());
   }
+  previous_ = X;
+  previous_pose_ = pose_b;
+  has_previous_ = true;
   statistics_.candidates = candidates;
 }
 

@@ -123,27 +123,25 @@ void MeshBvh::refit_boxes() {
 void MeshBvh::fit_box(int i) {
   fcl::OBBRSSd& bv = model_->getBV(i).bv;
   const Eigen::Matrix3d axes = bv.obb.axis;
-  // Scalar loop over raw coordinates: this is the whole cost of a refit, and Eigen's temporaries
-  // for a 3-vector min/max cost more than the arithmetic.
-  const double a00 = axes(0, 0), a10 = axes(1, 0), a20 = axes(2, 0);
-  const double a01 = axes(0, 1), a11 = axes(1, 1), a21 = axes(2, 1);
+  // This loop is the whole cost of a refit. The first two axes go through one two-lane packet
+  // (Eigen::Array2d maps to SSE2 / NEON), the third is scalar: about half the instructions of three
+  // scalar dot products.
+  const Eigen::Array2d c0(axes(0, 0), axes(0, 1)), c1(axes(1, 0), axes(1, 1)), c2(axes(2, 0), axes(2, 1));
   const double a02 = axes(0, 2), a12 = axes(1, 2), a22 = axes(2, 2);
-  double lo0 = std::numeric_limits<double>::infinity(), lo1 = lo0, lo2 = lo0;
-  double hi0 = -lo0, hi1 = -lo0, hi2 = -lo0;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Eigen::Array2d lo01(kInf, kInf), hi01(-kInf, -kInf);
+  double lo2 = kInf, hi2 = -kInf;
   const double* x = V_.data();
   for (int k = node_vertex_offsets_[i]; k < node_vertex_offsets_[i + 1]; ++k) {
     const double* p = x + 3 * node_vertices_[k];
-    const double s0 = a00 * p[0] + a10 * p[1] + a20 * p[2];
-    const double s1 = a01 * p[0] + a11 * p[1] + a21 * p[2];
+    const Eigen::Array2d s01 = c0 * p[0] + c1 * p[1] + c2 * p[2];
     const double s2 = a02 * p[0] + a12 * p[1] + a22 * p[2];
-    lo0 = std::min(lo0, s0);
-    hi0 = std::max(hi0, s0);
-    lo1 = std::min(lo1, s1);
-    hi1 = std::max(hi1, s1);
+    lo01 = lo01.min(s01);
+    hi01 = hi01.max(s01);
     lo2 = std::min(lo2, s2);
     hi2 = std::max(hi2, s2);
   }
-  const Eigen::Vector3d lo(lo0, lo1, lo2), hi(hi0, hi1, hi2);
+  const Eigen::Vector3d lo(lo01[0], lo01[1], lo2), hi(hi01[0], hi01[1], hi2);
   Eigen::Vector3d half = 0.5 * (hi - lo);
   half.array() += kBoxInflation * half.maxCoeff() + std::numeric_limits<double>::denorm_min();
   const Eigen::Vector3d mid = 0.5 * (hi + lo);

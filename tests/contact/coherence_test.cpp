@@ -57,18 +57,25 @@ TEST(CoherentCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
     // Mostly small smooth steps (the cache holds), a few vertices kicked far now and then (partial
     // re-query of their faces), and large jumps of the whole surface or of the rigid body (full query).
     const double amplitude = step % 17 == 0 ? 3e-3 : 2e-4;
-    X = test::deform(X, amplitude, 0.02, rng);
-    if (step % 5 == 0)
-      X.col(static_cast<int>(std::abs(u(rng)) * (X.cols() - 1))) += 3e-3 * Eigen::Vector3d::UnitX();
-    if (step % 23 == 0) {
-      pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.003, 0.5);
+    if (step % 3 == 1) {
+      // As between projection rounds: a few vertices move, nothing else (the other faces keep their hits).
+      for (int k = 0; k < 3; ++k)
+        X.col(static_cast<int>(std::abs(u(rng)) * (X.cols() - 1))) +=
+            1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
     } else {
-      // Small drift of the rigid body: rotation and translation within the margin.
-      Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
-      delta.linear() =
-          Eigen::AngleAxisd(0.002, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
-      pose = delta * pose;
-      pose.translation() += 1e-4 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      X = test::deform(X, amplitude, 0.02, rng);
+      if (step % 5 == 0)
+        X.col(static_cast<int>(std::abs(u(rng)) * (X.cols() - 1))) += 3e-3 * Eigen::Vector3d::UnitX();
+      if (step % 23 == 0) {
+        pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.003, 0.5);
+      } else {
+        // Small drift of the rigid body: rotation and translation within the margin.
+        Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+        delta.linear() =
+            Eigen::AngleAxisd(0.002, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+        pose = delta * pose;
+        pose.translation() += 1e-4 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      }
     }
     tree.set_vertices(X);
     collider.collide(tree, rigid_tree, pose, coherent);
@@ -86,6 +93,24 @@ TEST(CoherentCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
   EXPECT_GT(st.full_queries, 3);
   EXPECT_LT(st.full_queries, 60);
   EXPECT_GT(st.requeried_faces, 10);
+}
+
+TEST(MeshBvh, NodeByNodeFitEqualsFullRefit) {
+  std::mt19937 rng(127);
+  const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
+  MeshBvh lazy(soft.vertices, soft.faces), full(soft.vertices, soft.faces);
+  for (int step = 0; step < 3; ++step) {
+    const Eigen::Matrix3Xd X = test::deform(soft.vertices, 0.004, 0.02, rng);
+    lazy.set_vertices(X);
+    full.refit(X);
+    for (int i = lazy.num_nodes() - 1; i >= 0; --i) lazy.fit_node(i);
+    for (int i = 0; i < lazy.num_nodes(); ++i) {
+      ASSERT_EQ(lazy.node(i).box.To, full.node(i).box.To) << i;
+      ASSERT_EQ(lazy.node(i).box.extent, full.node(i).box.extent) << i;
+      ASSERT_EQ(lazy.node(i).radius, full.node(i).radius) << i;
+    }
+    EXPECT_FALSE(lazy.is_fitted());  // the FCL model is only synchronised by refit()
+  }
 }
 
 TEST(CoherentCollider, IgnoredFacesAreLeftOutAndEverythingElseFound) {
@@ -240,6 +265,19 @@ TEST(ContactDetector, CoherentDetectionEqualsFullDetection) {
     ASSERT_EQ(ca.features, cb.features) << "step " << step;
     ASSERT_EQ(ca.contour, cb.contour) << "step " << step;
     ASSERT_EQ(a.max_depth, b.max_depth) << "step " << step;
+    if (step % 4 == 3) {
+      // The projection rounds (re-detections with only the projected vertices moved) agree too.
+      Eigen::Matrix3Xd Xa = X, Xb = X;
+      ContactProjection pa, pb;
+      ProjectionSummary sa, sb;
+      pa.apply(coherent, Xa, nullptr, &sa);
+      pb.apply(full, Xb, nullptr, &sb);
+      ASSERT_EQ(sa.iterations, sb.iterations) << "step " << step;
+      ASSERT_EQ(sa.projected_vertices, sb.projected_vertices) << "step " << step;
+      ASSERT_EQ(sa.projected_features, sb.projected_features) << "step " << step;
+      ASSERT_LE((Xa - Xb).cwiseAbs().maxCoeff(), 1e-15) << "step " << step;
+      ASSERT_EQ(sa.final_max_depth, sb.final_max_depth) << "step " << step;
+    }
     total_vertices += static_cast<int>(a.vertices.size());
   }
   EXPECT_GT(total_vertices, 200);

@@ -71,7 +71,9 @@ struct CoherenceStatistics {
 /// box grown by the margin, and the face's corners in b's frame at that time. A later query tests only
 /// these candidates, after checking that no corner of the face has moved by more than the margin relative
 /// to `b` (displacement in b's frame, so poses of `b` are covered); faces that have moved further are
-/// queried again by a descent of `b`'s tree with their current box. If a triangle pair intersects now,
+/// queried again by a descent of `b`'s tree with their current box. Faces whose corners have not moved at
+/// all since the last query (and `b` not either) keep their last hits without a test, which makes the
+/// re-detections between projection rounds cheap. If a triangle pair intersects now,
 /// its deforming face is within the face's displacement of where it was, so its grown box met the
 /// rigid face's box then: the answer is the same set of pairs as collide() gives, by construction
 /// (checked against it and brute force by the tests), with the same triangle test.
@@ -121,6 +123,12 @@ class CoherentCollider {
   Eigen::Matrix<double, 9, Eigen::Dynamic> reference_;  // per face: its corners in b's frame when queried
   std::vector<std::vector<int>> candidates_;            // per face of a: faces of b
   std::vector<int> stale_;                              // faces that moved beyond the margin
+  std::vector<std::vector<int>> hits_;  // per face of a: its intersecting faces of b, last query
+  std::vector<char> retest_;            // per face of a: candidates changed since its last test
+  std::vector<char> vertex_moved_;      // per vertex of a: moved since the last query
+  Eigen::Matrix3Xd previous_;           // a's vertices at the last query (world frame)
+  Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
+  bool has_previous_ = false;
   std::vector<int> ignored_list_;
   std::vector<char> ignored_;        // per face of a, built at the first query
   std::vector<char> all_ignored_;    // per node of a: all its faces ignored
