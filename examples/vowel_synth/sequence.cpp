@@ -223,6 +223,7 @@ bool SequenceOptions::is_valid(std::string* why) const {
   if (!(fem_step > 0.0 && fem_step <= 0.05)) return fail("fem_step must be in (0, 0.05] s");
   if (!(transition >= 0.0 && transition <= 1.0)) return fail("transition must be in [0, 1] s");
   if (length_updates_per_step < 1) return fail("length_updates_per_step must be >= 1");
+  if (!(offset_time >= 0.0 && offset_time <= 0.5)) return fail("offset_time must be in [0, 0.5] s");
   std::string inner;
   if (!integrator.is_valid(&inner)) return fail("integrator: " + inner);
   if (!synthesis.is_valid(&inner)) return fail("synthesis: " + inner);
@@ -397,6 +398,11 @@ SequenceResult run_sequence(VowelModel& model, const PostureSchedule& schedule, 
       blend.lengths = previous.lengths + w * (next.lengths - previous.lengths);
       blend.areas = previous.areas + w * (next.areas - previous.areas);
       synth.set_area_function(blend);
+      const double left = duration - static_cast<double>(b) / fs;  // time left after this sub-block
+      if (options.offset_time > 0.0 && left < options.offset_time) {
+        // Reached linearly over the sub-block: a piecewise-linear fall that ends at 0 with the audio.
+        synth.set_lung_pressure(options.synthesis.lung_pressure * std::max(0.0, left) / options.offset_time);
+      }
       synth.process(r.audio.data() + a, static_cast<std::size_t>(b - a));
     }
     summary.synthesis_seconds += seconds_since(t0);

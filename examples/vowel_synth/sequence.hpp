@@ -87,6 +87,10 @@ struct SequenceOptions {
   /// Sub-blocks per FEM step in which the synthesizer's section lengths are updated (the areas are
   /// interpolated per sample in any case; the lengths step once per sub-block).
   int length_updates_per_step = 5;
+  /// The lung pressure falls linearly to 0 over the last offset_time of the utterance [s] (the voice
+  /// stops without a click; 0: it stops abruptly at the end). The onset is the synthesizer's own ramp
+  /// (synthesis.onset_time).
+  double offset_time = 0.02;
   /// Time integration of the tongue (defaults from default_integrator()).
   fem::ImplicitIntegratorOptions integrator = default_integrator();
   /// Synthesizer settings: two-mass glottis, lung pressure, tension, 44.1 kHz.

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -141,6 +142,10 @@ TEST(SequenceOptions, ValidatesFields) {
   o.length_updates_per_step = 0;
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("length_updates_per_step"), std::string::npos);
+  o = SequenceOptions{};
+  o.offset_time = -0.01;
+  EXPECT_FALSE(o.is_valid(&why));
+  EXPECT_NE(why.find("offset_time"), std::string::npos);
   o = SequenceOptions{};
   o.synthesis.area_interpolation = glossa::acoustics::AreaInterpolation::kPerBlock;
   EXPECT_FALSE(o.is_valid(&why));
@@ -300,6 +305,12 @@ TEST(VowelSequence, ShortUtteranceIsContinuousAndDeterministic) {
   EXPECT_TRUE(r.audio.allFinite());
   const double rms = std::sqrt(r.audio.tail(1764).squaredNorm() / 1764.0);
   EXPECT_GT(rms, 1e-3) << "Pa";
+  // The lung pressure falls to 0 over the last 20 ms: the last 2 ms are far quieter than the 20 ms
+  // before the fall.
+  const double before = std::sqrt(r.audio.segment(r.audio.size() - 1764, 882).squaredNorm() / 882.0);
+  const double end = std::sqrt(r.audio.tail(88).squaredNorm() / 88.0);
+  std::printf("RMS before the offset %.4g Pa, over the last 2 ms %.4g Pa\n", before, end);
+  EXPECT_LT(end, 0.3 * before);
   // Rows: t = 0 (the static equilibrium, its formants) and one per FEM step.
   ASSERT_EQ(r.times.size(), 17);
   EXPECT_DOUBLE_EQ(r.times[16], 0.08);
