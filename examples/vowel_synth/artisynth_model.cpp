@@ -32,6 +32,11 @@ vt::TriangleMesh read_surface(const std::filesystem::path& dir, const char* name
   return mesh;
 }
 
+bool same_posture(const Posture& a, const Posture& b) {
+  return a.activations == b.activations && a.jaw_angle == b.jaw_angle && a.lip_aperture == b.lip_aperture &&
+         a.lip_protrusion == b.lip_protrusion;
+}
+
 [[noreturn]] void no_landmark(const std::string& what) {
   throw std::runtime_error("measure_artisynth_landmarks: " + what);
 }
@@ -282,13 +287,28 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
                                   " must be in [0, 1], got " + std::to_string(a));
     }
   }
+  fem::FemModel& fem = tongue_->fem();
+  const int jaw_frame = tongue_->jaw_frame();
+  if (!warm_start) {
+    for (const auto& entry : cache_) {
+      if (!same_posture(entry.first, posture)) continue;
+      // Leave the model as after a solve: jaw, lips, activations and tongue in the posture.
+      set_jaw_and_lips(posture);
+      set_activations(posture.activations);
+      fem.set_frame_pose(jaw_frame, jaw_pose_);
+      fem.positions() = entry.second.nodes;
+      fem.velocities().setZero();
+      last_equilibrium_ = entry.second.nodes;
+      ForwardResult r = entry.second;
+      r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
+      return r;
+    }
+  }
   ForwardResult r;
   auto start = std::chrono::steady_clock::now();
   set_jaw_and_lips(posture);
-  fem::FemModel& fem = tongue_->fem();
   vt::JawParameters hinge;
   hinge.tmj_pivot = landmarks_.tmj_pivot;
-  const int jaw_frame = tongue_->jaw_frame();
   fem.positions() = warm_start ? last_equilibrium_ : rest_nodes_;
   fem.velocities().setZero();
   bool solved = false;
@@ -357,7 +377,19 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
   start = std::chrono::steady_clock::now();
   r.formants = acoustics::formants_from_transfer_function(r.tract, options_.formant_search);
   r.acoustics_seconds = seconds_since(start);
+  if (!warm_start) remember(posture, r);
   return r;
+}
+
+void ArtisynthVowelModel::remember(const Posture& posture, const ForwardResult& result) {
+  for (auto& entry : cache_) {
+    if (same_posture(entry.first, posture)) {
+      entry.second = result;
+      return;
+    }
+  }
+  if (cache_.size() >= kCacheSize) cache_.erase(cache_.begin());
+  cache_.emplace_back(posture, result);
 }
 
 void ArtisynthVowelModel::write_geometry(const std::string& vtk_path, const std::string& svg_path,

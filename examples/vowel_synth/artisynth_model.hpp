@@ -23,6 +23,8 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "glossa/acoustics/transfer_function.hpp"
 #include "glossa/fem/static_solver.hpp"
@@ -124,7 +126,17 @@ class ArtisynthVowelModel {
   /// `warm_start` the FEM starts from the previous equilibrium; otherwise from rest, the activations and
   /// the jaw ramped in fractions. @throws std::invalid_argument for a bad posture, std::runtime_error
   /// when the static solve fails.
+  /// A solve from rest is a function of the posture alone, so postures solved from rest before (or
+  /// handed to remember()) are answered from a small store, bit for bit the same (the times are then
+  /// zero: the work was counted when the posture was first solved).
   ForwardResult evaluate(const Posture& posture, bool warm_start = false);
+
+  /// Stores `result`, a solve from rest of `posture` (by this or an identically built model), so that
+  /// evaluate(posture) returns it without solving. Keeps the last kCacheSize postures.
+  void remember(const Posture& posture, const ForwardResult& result);
+
+  /// Postures kept by the store of solves from rest.
+  static constexpr std::size_t kCacheSize = 12;
 
   /// The tongue (FEM model, muscles, jaw and hyoid frames).
   muscle::TongueModel& tongue() { return *tongue_; }
@@ -188,6 +200,7 @@ class ArtisynthVowelModel {
   Eigen::Isometry3d jaw_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Matrix3Xd rest_nodes_;
   Eigen::Matrix3Xd last_equilibrium_;
+  std::vector<std::pair<Posture, ForwardResult>> cache_;  // solves from rest, oldest first
   double build_seconds_ = 0.0;
 };
 

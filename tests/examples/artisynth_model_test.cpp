@@ -172,6 +172,24 @@ TEST_F(ArtisynthModelTest, WarmStartReachesTheSameEquilibrium) {
   EXPECT_NEAR(w.formants.frequencies[1], i.formants.frequencies[1], 0.5);
 }
 
+TEST_F(ArtisynthModelTest, SolvesFromRestAreStoredAndReturnedBitForBit) {
+  const ForwardResult& i = result("I");
+  Posture p;
+  p.activations = vs::table1_activations("I");
+  const ForwardResult again = model_->evaluate(p, false);
+  EXPECT_EQ(again.fem_seconds, 0.0);  // answered from the store
+  EXPECT_EQ((again.nodes - i.nodes).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(again.formants.frequencies, i.formants.frequencies);
+  EXPECT_EQ((model_->tongue().fem().positions() - i.nodes).cwiseAbs().maxCoeff(), 0.0);
+  // remember() hands a result to the store: a posture never solved is then answered with it.
+  Posture q;
+  q.lip_aperture = 0.0123;
+  model_->remember(q, i);
+  const ForwardResult stored = model_->evaluate(q, false);
+  EXPECT_EQ(stored.fem_seconds, 0.0);
+  EXPECT_EQ(stored.formants.frequencies, i.formants.frequencies);
+}
+
 TEST_F(ArtisynthModelTest, JawOpeningRotatesTheAttachmentsAboutTheCondyles) {
   Posture p;
   p.jaw_angle = 0.06;  // three continuation fractions of 0.02 rad
