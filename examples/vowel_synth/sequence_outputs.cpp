@@ -213,11 +213,13 @@ std::vector<std::string> check_sequence(const std::string& dir, const PostureSch
                        " Hz, not within 15 % of the last vowel's static " + format("%.0f", g[0]) + "/" +
                        format("%.0f", g[1]) + " Hz");
   }
-  for (std::size_t k = 0; k + 1 < items.size(); ++k) {
-    if (items[k].vowel == items.back().vowel) continue;
-    if (formant_distance(f_last, statics[k]) <= formant_distance(f_last, g)) {
-      problems.push_back("track ends closer to /" + items[k].vowel + "/ than to the last vowel /" +
-                         items.back().vowel + "/");
+  // The track has left the previous vowel for the last one (earlier vowels may lie anywhere: a short
+  // item need not reach its own posture before the next ramp starts).
+  if (items.size() >= 2 && items[items.size() - 2].vowel != items.back().vowel) {
+    const Eigen::Vector3d& before = statics[items.size() - 2];
+    if (formant_distance(f_last, before) <= formant_distance(f_last, g)) {
+      problems.push_back("track ends closer to the previous vowel /" + items[items.size() - 2].vowel +
+                         "/ than to the last vowel /" + items.back().vowel + "/");
     }
   }
   return problems;

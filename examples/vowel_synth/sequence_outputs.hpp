@@ -34,7 +34,7 @@ double formant_distance(const Eigen::Vector3d& f, const Eigen::Vector3d& g);
 /// every item's second half above 1 % of full scale after normalisation); sequence_areas.csv and
 /// sequence_formants.csv with one row per FEM step; the track's first formants within 1 % of the first
 /// item's static ones; at the end of the utterance F1 and F2 within 15 % of the last item's static ones
-/// and closer to them than to those of any other vowel of the sequence. Returns the failures.
+/// and closer to them than to those of the previous item's vowel. Returns the failures.
 std::vector<std::string> check_sequence(const std::string& dir, const PostureSchedule& schedule,
                                         const std::vector<Eigen::Vector3d>& statics);
 
