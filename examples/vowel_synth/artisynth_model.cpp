@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "glossa/fem/mesh_io.hpp"
@@ -379,6 +381,19 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
   r.acoustics_seconds = seconds_since(start);
   if (!warm_start) remember(posture, r);
   return r;
+}
+
+std::string ArtisynthVowelModel::description() const {
+  const fem::VolumeMesh& mesh = tongue_mesh();
+  std::ostringstream out;
+  out << "ArtiSynth tongue (" << data_dir_.string() << "): " << mesh.element_count() << " hex8, "
+      << mesh.node_count() << " nodes, " << tongue_->muscle_list().size() << " muscles in "
+      << tongue_->muscles().exciter_count() << " exciters (" << muscle::to_string(options_.tongue.muscles)
+      << "), " << tongue_->jaw_nodes().size() << " jaw / " << tongue_->hyoid_nodes().size()
+      << " hyoid nodes; palate1 + Badin maxilla and mandible, procedural pharynx and lips; "
+      << options_.airway.ring_count << " rings, " << std::fixed << std::setprecision(1)
+      << options_.airway.length * 100.0 << " cm";
+  return out.str();
 }
 
 void ArtisynthVowelModel::remember(const Posture& posture, const ForwardResult& result) {

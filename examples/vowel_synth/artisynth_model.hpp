@@ -166,6 +166,8 @@ class ArtisynthVowelModel {
   }
   /// The options.
   const ArtisynthVowelModelOptions& options() const { return options_; }
+  /// One line for progress output: mesh, muscles, airway of the rest posture's guide, data folder.
+  std::string description() const;
   /// Seconds spent loading the data and building the walls.
   double build_seconds() const { return build_seconds_; }
 

@@ -74,6 +74,9 @@ TEST_F(ArtisynthModelTest, BuildsWithElevenGroupExcitersInTable1Order) {
   EXPECT_EQ(seen.size(), 11u);
   EXPECT_EQ(model_->tongue().fem().node_count(), 946);
   EXPECT_EQ(model_->tongue().fem().mesh().element_count(), 740);
+  const std::string d = model_->description();
+  std::cout << d << '\n';
+  EXPECT_NE(d.find("740 hex8, 946 nodes, 21 muscles in 11 exciters"), std::string::npos) << d;
 }
 
 TEST_F(ArtisynthModelTest, TongueWallIsTheClosedBoundaryOfTheMesh) {
