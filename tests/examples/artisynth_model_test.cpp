@@ -126,6 +126,15 @@ TEST_F(ArtisynthModelTest, ProceduralWallsStayOutsideTheRestTongue) {
   }
 }
 
+TEST_F(ArtisynthModelTest, PalateClearsTheRestTongue) {
+  // palate1 and the maxilla leave the rest tongue free (the Badin mandible, from another speaker, does
+  // not: 131 of its 2,094 vertices lie inside the tongue's floor, which the airway never sees).
+  int inside = 0;
+  for (int i = 0; i < model_->palate().vertex_count(); ++i)
+    inside += vt::contains(model_->rest_tongue_surface(), model_->palate().vertices.col(i)) ? 1 : 0;
+  EXPECT_EQ(inside, 0);
+}
+
 TEST_F(ArtisynthModelTest, RestPostureGivesAPlausibleNeutralTract) {
   const ForwardResult& r = result("rest");
   ASSERT_TRUE(r.fem.success()) << r.fem.brief_report();
