@@ -72,6 +72,14 @@ TEST_F(ArtisynthModelTest, BuildsWithElevenGroupExcitersInTable1Order) {
     seen.insert(e);
   }
   EXPECT_EQ(seen.size(), 11u);
+  // table1_activations() divides by vocal_tract::max_force: the data's MuscleMaxForce.txt must agree, so
+  // that a Table 1 force maps to the same activation on both models.
+  for (vt::MuscleGroup g : vt::all_muscle_groups()) {
+    double total = 0.0;
+    for (const auto& m : model_->tongue().muscle_list())
+      if (m.group == vt::to_string(g)) total += m.max_force;
+    EXPECT_NEAR(total, vt::max_force(g), 1e-12) << vt::to_string(g);
+  }
   EXPECT_EQ(model_->tongue().fem().node_count(), 946);
   EXPECT_EQ(model_->tongue().fem().mesh().element_count(), 740);
   const std::string d = model_->description();
