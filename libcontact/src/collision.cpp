@@ -186,8 +186,10 @@ namespace {
 // frame change (about 1e-16 relative) from ever admitting a face that moved by exactly the margin.
 constexpr double kMarginSafety = 1e-9;
 constexpr double kSqrt3 = 1.7320508075688772;
-// Node pairs with at most this many face pairs become candidates without descending further.
-constexpr int kCandidateBucket = 4;
+// Node pairs with at most this many face pairs become candidates without descending further. 1 (leaf
+// pairs whose boxes overlap) measured best on the tongue against palate and jaw: 2 and 4 cost 1-15 %
+// more instructions per step (fewer box tests, more candidates to test every step).
+constexpr int kCandidateBucket = 1;
 
 // Simultaneous descent of a (boxes grown by the margin) and b down to leaf pairs: every leaf pair whose
 // boxes overlap is a candidate.

@@ -1,7 +1,9 @@
 #pragma once
 /// Penetration of a deforming surface (the tongue) into rigid surfaces (palate, jaw, teeth, a
 /// laryngoscope blade), following seed 000 §2 and closing the gap it names:
-///  1. intersecting triangle pairs by OBB-tree descent (collide());
+///  1. intersecting triangle pairs by OBB-tree descent (collide()), or, with temporal coherence (the
+///     default), from each body's candidate pairs kept from step to step (CoherentCollider), with the
+///     same answer;
 ///  2. the deforming-mesh edges cut by the rigid surface; the end of a cut edge that lies behind the
 ///     face it crosses (nearest crossing first) is a penetrating vertex;
 ///  3. a flood fill ("colouring") from those vertices over edges that are not cut finds every
