@@ -150,17 +150,19 @@ std::string detection_label(const benchmark::State& state) {
 
 void coherence_counters(benchmark::State& state, const glossa::contact::ContactDetector& detector) {
   if (!detector.options().temporal_coherence) return;
-  double full = 0, faces = 0, candidates = 0, queries = 0;
+  double full = 0, direct = 0, faces = 0, candidates = 0, queries = 0;
   for (int b = 0; b < detector.num_bodies(); ++b) {
     const auto& st = detector.coherence_statistics(b);
     full += static_cast<double>(st.full_queries);
+    direct += static_cast<double>(st.direct_queries);
     faces += static_cast<double>(st.requeried_faces);
     candidates += st.candidates;
     queries += static_cast<double>(st.queries);
   }
   state.counters["full_query_share"] = full / queries;
+  state.counters["direct_query_share"] = direct / queries;
   state.counters["requeried_faces_per_query"] = faces / queries;
-  state.counters["candidates"] = candidates;
+  state.counters["candidates_last"] = candidates;
 }
 
 const TriangleMesh& rigid(int which) { return which == 0 ? g_scene->palate : g_scene->jaw; }
@@ -248,7 +250,8 @@ void BM_CollideCoherent(benchmark::State& state) {
   const auto& st = collider.statistics();
   state.counters["pairs"] = benchmark::Counter(pairs, benchmark::Counter::kAvgIterations);
   state.counters["full_query_share"] = static_cast<double>(st.full_queries) / static_cast<double>(st.queries);
-  state.counters["candidates"] = st.candidates;
+  state.counters["direct_query_share"] =
+      static_cast<double>(st.direct_queries) / static_cast<double>(st.queries);
   state.SetLabel(rigid_name(static_cast<int>(state.range(0))));
 }
 BENCHMARK(BM_CollideCoherent)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);

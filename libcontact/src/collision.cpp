@@ -246,6 +246,57 @@ struct CandidateTraversal {
   }
 };
 
+// The plain descent of collide() (bucketed leaves, pairs out directly), for motion faster than the
+// margin per query; it fits a's boxes node by node and skips ignored faces and subtrees.
+struct DirectTraversal {
+  MeshBvh& a;
+  const MeshBvh& b;
+  const Eigen::Matrix3d R;
+  const Eigen::Vector3d t;
+  const bool identity;
+  const std::vector<char>& ignored;
+  const std::vector<char>& all_ignored;
+  CollisionResult& result;
+
+  void descend(int i, int j) {
+    ++result.box_tests;
+    a.fit_node(i);
+    const MeshBvh::Node& na = a.node(i);
+    const MeshBvh::Node& nb = b.node(j);
+    if (na.face >= 0 ? ignored[na.face] != 0 : all_ignored[i] != 0) return;
+    if (identity) {
+      if (spheres_disjoint(na.box.To, na.radius, nb.box.To, nb.radius) ||
+          boxes_disjoint(na.box.axis, na.box.To, na.box.extent, nb.box.axis, nb.box.To, nb.box.extent))
+        return;
+    } else {
+      const Eigen::Vector3d y_centre = R * nb.box.To + t;
+      if (spheres_disjoint(na.box.To, na.radius, y_centre, nb.radius) ||
+          boxes_disjoint(na.box.axis, na.box.To, na.box.extent, R * nb.box.axis, y_centre, nb.box.extent))
+        return;
+    }
+    const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
+    if (na.num_faces * nb.num_faces <= kBucket) {
+      const std::vector<int>& oa = a.leaf_order();
+      const std::vector<int>& ob = b.leaf_order();
+      for (int p = na.first_face; p < na.first_face + na.num_faces; ++p) {
+        if (ignored[oa[p]]) continue;
+        for (int q = nb.first_face; q < nb.first_face + nb.num_faces; ++q) {
+          ++result.triangle_tests;
+          if (faces_intersect(a, b, identity, R, t, oa[p], ob[q])) result.pairs.push_back({oa[p], ob[q]});
+        }
+      }
+      return;
+    }
+    if (leaf_b || (!leaf_a && na.box.extent.squaredNorm() >= nb.box.extent.squaredNorm())) {
+      descend(na.first_child, j);
+      descend(na.first_child + 1, j);
+    } else {
+      descend(i, nb.first_child);
+      descend(i, nb.first_child + 1);
+    }
+  }
+};
+
 }  // namespace
 
 CoherentCollider::CoherentCollider(const Options& options) : options_(options) {
@@ -255,6 +306,7 @@ CoherentCollider::CoherentCollider(const Options& options) : options_(options) {
 
 void CoherentCollider::reset() {
   valid_ = false;
+  direct_reference_ = false;
   statistics_ = CoherenceStatistics();
 }
 
@@ -266,26 +318,13 @@ void CoherentCollider::set_ignored_faces(const std::vector<int>& faces) {
   ignored_list_ = faces;
   ignored_.clear();  // rebuilt against a's face count at the next query
   valid_ = false;
+  direct_reference_ = false;
 }
 
 void CoherentCollider::full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
                                   CollisionResult& result) {
-  check_fitted(b, "b");
   for (auto& list : candidates_) list.clear();
-  // Subtrees of a whose faces are all ignored are skipped whole (the attached part of a tongue lies in
-  // the jaw, where the descent would otherwise spend most of its box tests). Counted from the leaf
-  // order each time, since a rebuild() of a may have changed its tree.
-  const int num_nodes = a.num_nodes();
-  all_ignored_.resize(num_nodes);
-  ignored_prefix_.resize(a.num_faces() + 1);
-  ignored_prefix_[0] = 0;
-  for (int k = 0; k < a.num_faces(); ++k)
-    ignored_prefix_[k + 1] = ignored_prefix_[k] + ignored_[a.leaf_order()[k]];
-  for (int i = 0; i < num_nodes; ++i) {
-    const MeshBvh::Node& node = a.node(i);
-    all_ignored_[i] = ignored_prefix_[node.first_face + node.num_faces] - ignored_prefix_[node.first_face] ==
-                      node.num_faces;
-  }
+  update_ignored_nodes(a);
   CandidateTraversal traversal{a,
                                b,
                                pose_b.linear(),
@@ -303,6 +342,41 @@ void CoherentCollider::full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Iso
   std::fill(retest_.begin(), retest_.end(), 1);
   ++statistics_.full_queries;
   valid_ = true;
+  direct_reference_ = false;
+  age_ = 0;
+}
+
+void CoherentCollider::direct_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
+                                    CollisionResult& result) {
+  update_ignored_nodes(a);
+  DirectTraversal traversal{
+      a, b, pose_b.linear(), pose_b.translation(), is_identity(pose_b), ignored_, all_ignored_, result};
+  traversal.descend(0, 0);
+  // The positions of this query are the reference against which the next one judges the motion.
+  const Eigen::Matrix3Xi& F = a.faces();
+  for (Eigen::Index f = 0; f < F.cols(); ++f)
+    for (int k = 0; k < 3; ++k) reference_.block<3, 1>(3 * k, f) = local_.col(F(k, f));
+  std::fill(retest_.begin(), retest_.end(), 1);
+  ++statistics_.direct_queries;
+  valid_ = false;
+  direct_reference_ = true;
+}
+
+void CoherentCollider::update_ignored_nodes(const MeshBvh& a) {
+  // Subtrees of a whose faces are all ignored are skipped whole (the attached part of a tongue lies in
+  // the jaw, where the descent would otherwise spend most of its box tests). Counted from the leaf
+  // order each time, since a rebuild() of a may have changed its tree.
+  const int num_nodes = a.num_nodes();
+  all_ignored_.resize(num_nodes);
+  ignored_prefix_.resize(a.num_faces() + 1);
+  ignored_prefix_[0] = 0;
+  for (int k = 0; k < a.num_faces(); ++k)
+    ignored_prefix_[k + 1] = ignored_prefix_[k] + ignored_[a.leaf_order()[k]];
+  for (int i = 0; i < num_nodes; ++i) {
+    const MeshBvh::Node& node = a.node(i);
+    all_ignored_[i] = ignored_prefix_[node.first_face + node.num_faces] - ignored_prefix_[node.first_face] ==
+                      node.num_faces;
+  }
 }
 
 void CoherentCollider::face_query(int face, const MeshBvh& b, CollisionResult& result) {
@@ -360,6 +434,7 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
     b_ = &b;
     b_version_ = b.version();
     valid_ = false;
+    direct_reference_ = false;
     candidates_.resize(m);
     hits_.resize(m);
     retest_.assign(m, 1);
@@ -393,7 +468,9 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
   }
 
   const Eigen::Matrix3Xi& F = a.faces();
-  if (valid_) {
+  // Faces that moved beyond the margin since their reference (the candidates' or the last direct query's).
+  bool few_stale = false;
+  if (valid_ || direct_reference_) {
     const double limit = options_.margin * (1.0 - kMarginSafety);
     const double limit2 = limit * limit;
     stale_.clear();
@@ -404,13 +481,21 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
         d2 = std::max(d2, (local_.col(F(k, f)) - reference_.block<3, 1>(3 * k, f)).squaredNorm());
       if (d2 > limit2) stale_.push_back(f);
     }
-    if (static_cast<double>(stale_.size()) > options_.rebuild_fraction * m) {
-      valid_ = false;
-    } else {
-      for (const int f : stale_) face_query(f, b, result);
-    }
+    few_stale = static_cast<double>(stale_.size()) <= options_.rebuild_fraction * m;
   }
-  if (!valid_) full_query(a, b, pose_b, result);
+  if (valid_) ++age_;
+  if (valid_ && few_stale) {
+    for (const int f : stale_) face_query(f, b, result);
+  } else if ((valid_ && age_ <= 1) || (direct_reference_ && !few_stale)) {
+    // The surface moves by more than the margin per query (candidates built at the last query are
+    // already stale): new candidates would not survive either, so answer by the direct descent, which
+    // costs less than collecting candidates. The next query checks the motion against this one's
+    // positions and builds candidates again once it is slower than the margin.
+    direct_query(a, b, pose_b, result);
+    return;
+  } else {
+    full_query(a, b, pose_b, result);
+  }
 
   // A face whose corners and candidates are exactly those of the last query (and b's pose too) has
   // exactly the same hits: between the rounds of a projection only the projected vertices move, so

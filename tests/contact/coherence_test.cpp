@@ -56,7 +56,8 @@ TEST(CoherentCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
   for (int step = 0; step < 120; ++step) {
     // Mostly small smooth steps (the cache holds), a few vertices kicked far now and then (partial
     // re-query of their faces), and large jumps of the whole surface or of the rigid body (full query).
-    const double amplitude = step % 17 == 0 ? 3e-3 : 2e-4;
+    // Steps 40-59 move faster than the margin per query (direct descents instead of candidates).
+    const double amplitude = (step % 17 == 0 || (step >= 40 && step < 60)) ? 3e-3 : 2e-4;
     if (step % 3 == 1) {
       // As between projection rounds: a few vertices move, nothing else (the other faces keep their hits).
       for (int k = 0; k < 3; ++k)
@@ -89,10 +90,11 @@ TEST(CoherentCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
   EXPECT_GT(total_pairs, 1000);  // the sphere does intersect the body along the motion
   const CoherenceStatistics& st = collider.statistics();
   EXPECT_EQ(st.queries, 120);
-  // All three paths ran: cached candidates only, single-face re-queries, full queries.
+  // All four paths ran: cached candidates only, single-face re-queries, full and direct queries.
   EXPECT_GT(st.full_queries, 3);
   EXPECT_LT(st.full_queries, 60);
   EXPECT_GT(st.requeried_faces, 10);
+  EXPECT_GT(st.direct_queries, 3);
 }
 
 TEST(MeshBvh, NodeByNodeFitEqualsFullRefit) {

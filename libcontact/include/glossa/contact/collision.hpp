@@ -63,7 +63,10 @@ struct CoherenceStatistics {
   long queries = 0;          ///< calls of collide()
   long full_queries = 0;     ///< queries that found all candidates again by a simultaneous descent
   long requeried_faces = 0;  ///< faces whose candidates were found again by a descent of their own
-  int candidates = 0;        ///< candidate pairs held after the last query
+  /// queries answered by the plain descent of collide() without candidates, because the surface moved
+  /// by more than the margin in one query (see CoherentCollider)
+  long direct_queries = 0;
+  int candidates = 0;  ///< candidate pairs held after the last query
 };
 
 /// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b`, from one time step to the
@@ -71,13 +74,15 @@ struct CoherenceStatistics {
 /// box grown by the margin, and the face's corners in b's frame at that time. A later query tests only
 /// these candidates, after checking that no corner of the face has moved by more than the margin relative
 /// to `b` (displacement in b's frame, so poses of `b` are covered); faces that have moved further are
-/// queried again by a descent of `b`'s tree with their current box. Faces whose corners have not moved at
-/// all since the last query (and `b` not either) keep their last hits without a test, which makes the
-/// re-detections between projection rounds cheap. If a triangle pair intersects now,
-/// its deforming face is within the face's displacement of where it was, so its grown box met the
-/// rigid face's box then: the answer is the same set of pairs as collide() gives, by construction
-/// (checked against it and brute force by the tests), with the same triangle test.
-/// Not thread-safe; one collider per pair of meshes.
+/// queried again by a descent of `b`'s tree with their current box; when more than rebuild_fraction of
+/// them have, all candidates are collected again, or, if the candidates of the previous query are
+/// already stale (the surface moves by more than the margin per query), the query is answered by the
+/// plain descent of collide() instead, until the motion is slower than the margin again. Faces whose corners
+/// have not moved at all since the last query (and `b` not either) keep their last hits without a test, which
+/// makes the re-detections between projection rounds cheap. If a triangle pair intersects now, its deforming
+/// face is within the face's displacement of where it was, so its grown box met the rigid face's box then:
+/// the answer is the same set of pairs as collide() gives, by construction (checked against it and brute
+/// force by the tests), with the same triangle test. Not thread-safe; one collider per pair of meshes.
 class CoherentCollider {
  public:
   /// Tuning (see CoherentColliderOptions).
@@ -112,14 +117,18 @@ class CoherentCollider {
  private:
   void full_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b, CollisionResult& result);
   void face_query(int face, const MeshBvh& b, CollisionResult& result);
+  void direct_query(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b, CollisionResult& result);
+  void update_ignored_nodes(const MeshBvh& a);
 
   Options options_;
   CoherenceStatistics statistics_;
   const MeshBvh* a_ = nullptr;
   const MeshBvh* b_ = nullptr;
   long b_version_ = -1;
-  bool valid_ = false;
-  Eigen::Matrix3Xd local_;                              // a's vertices in b's frame, this query
+  bool valid_ = false;             // candidates_ hold for the faces within the margin of reference_
+  bool direct_reference_ = false;  // reference_ holds the positions of the last direct query
+  int age_ = 0;                    // queries since the candidates were collected
+  Eigen::Matrix3Xd local_;         // a's vertices in b's frame, this query
   Eigen::Matrix<double, 9, Eigen::Dynamic> reference_;  // per face: its corners in b's frame when queried
   std::vector<std::vector<int>> candidates_;            // per face of a: faces of b
   std::vector<int> stale_;                              // faces that moved beyond the margin
