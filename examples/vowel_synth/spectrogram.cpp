@@ -115,6 +115,7 @@ Spectrogram compute_spectrogram(const Eigen::VectorXd& x, double fs, const Spect
   s.times.resize(frames);
   s.frequencies = Eigen::VectorXd::LinSpaced(bins, 0.0, bin_hz * (bins - 1));
   s.window_seconds = options.window / fs;
+  s.duration = static_cast<double>(n) / fs;
   std::vector<std::complex<double>> buffer(static_cast<std::size_t>(options.fft_size));
   for (int j = 0; j < frames; ++j) {
     const Eigen::Index start = static_cast<Eigen::Index>(j) * options.hop;
@@ -231,9 +232,11 @@ void write_spectrogram_svg(const std::string& path, const Spectrogram& s, const 
   }
   const std::string png = base64(encode_png_gray(frames, bins, pixels));
 
-  // Image extent: each frame and bin is one pixel centred on its time / frequency.
+  // Image extent: each frame and bin is one pixel centred on its time / frequency; the time axis spans
+  // the whole signal [0, duration] (the first and last half windows have no frame of their own).
   const double dt = s.times[1] - s.times[0], df = s.frequencies[1] - s.frequencies[0];
-  const double t_lo = s.times[0] - 0.5 * dt, t_hi = s.times[frames - 1] + 0.5 * dt;
+  const double t_lo = 0.0, t_hi = std::max(s.duration, s.times[frames - 1] + 0.5 * dt);
+  const double i_lo = s.times[0] - 0.5 * dt, i_hi = s.times[frames - 1] + 0.5 * dt;  // the image
   const double f_lo = std::max(0.0, s.frequencies[0] - 0.5 * df), f_hi = s.frequencies[bins - 1] + 0.5 * df;
   const double x0 = 70, y0 = 50, w = 800, h = 320;
   auto px = [&](double t) { return x0 + w * (t - t_lo) / (t_hi - t_lo); };
@@ -247,7 +250,8 @@ void write_spectrogram_svg(const std::string& path, const Spectrogram& s, const 
       << "<rect width=\"900\" height=\"430\" fill=\"white\"/>\n"
       << "<text x=\"450\" y=\"18\" text-anchor=\"middle\" font-size=\"14\">" << escape_xml(title)
       << "</text>\n"
-      << "<image x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h
+      << "<image x=\"" << number(px(i_lo)) << "\" y=\"" << y0 << "\" width=\"" << number(px(i_hi) - px(i_lo))
+      << "\" height=\"" << h
       << "\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" "
          "xlink:href=\"data:image/png;base64,"
       << png << "\"/>\n"

@@ -33,6 +33,7 @@ struct Spectrogram {
   Eigen::VectorXd times;        ///< centre of each frame [s]
   Eigen::VectorXd frequencies;  ///< centre of each bin [Hz]
   double window_seconds = 0.0;  ///< analysis window length [s]
+  double duration = 0.0;        ///< length of the analysed signal [s]
 };
 
 /// STFT of `x` sampled at `fs` [Hz]: frames every `hop` samples, centred at hop·j + window/2 (the

@@ -186,6 +186,8 @@ TEST(Spectrogram, SinusoidPeaksAtItsFrequency) {
   EXPECT_NEAR(s.frequencies[s.frequencies.size() - 1], 5000.0, fs / o.fft_size);
   EXPECT_NEAR(s.times[0], 0.5 * o.window / fs, 1e-15);
   EXPECT_NEAR(s.times[1] - s.times[0], o.hop / fs, 1e-15);
+  EXPECT_DOUBLE_EQ(s.duration, 0.1);
+  EXPECT_DOUBLE_EQ(s.window_seconds, o.window / fs);
   for (Eigen::Index j = 0; j < s.power_db.cols(); j += 10) {
     Eigen::Index peak = 0;
     s.power_db.col(j).maxCoeff(&peak);
