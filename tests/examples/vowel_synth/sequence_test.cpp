@@ -81,7 +81,7 @@ Posture posture(double activation, double jaw, double aperture, double protrusio
   return p;
 }
 
-TEST(PostureSchedule, HoldsRampsAndEndsAtThePostures) {
+TEST(VowelSequenceSchedule, HoldsRampsAndEndsAtThePostures) {
   const std::vector<SequenceItem> items{{"a", 0.3}, {"I", 0.2}, {"U", 0.05}};
   const std::vector<Posture> p{posture(0.1, 0.05, 0.012, 0.0), posture(0.3, 0.0, 0.008, 0.002),
                                posture(0.0, 0.02, 0.004, 0.01)};
@@ -120,7 +120,7 @@ TEST(PostureSchedule, HoldsRampsAndEndsAtThePostures) {
   EXPECT_EQ(item_at(s, 0.55), 2);
 }
 
-TEST(PostureSchedule, StepsWithoutTransitionAndRejectsBadInput) {
+TEST(VowelSequenceSchedule, StepsWithoutTransitionAndRejectsBadInput) {
   const std::vector<SequenceItem> items{{"a", 0.1}, {"I", 0.1}};
   const std::vector<Posture> p{posture(0.1, 0.0, 0.01, 0.0), posture(0.2, 0.0, 0.01, 0.0)};
   const PostureSchedule s(items, p, 0.0);
@@ -131,7 +131,7 @@ TEST(PostureSchedule, StepsWithoutTransitionAndRejectsBadInput) {
   EXPECT_THROW(PostureSchedule({}, {}, 0.08), std::invalid_argument);
 }
 
-TEST(SequenceOptions, ValidatesFields) {
+TEST(VowelSequenceOptions, ValidatesFields) {
   SequenceOptions o;
   std::string why;
   EXPECT_TRUE(o.is_valid(&why)) << why;
@@ -157,7 +157,7 @@ TEST(SequenceOptions, ValidatesFields) {
   EXPECT_EQ(to_string(SequenceTermination::kFemFailed), "FEM step failed");
 }
 
-TEST(Spectrogram, FftMatchesTheDirectDft) {
+TEST(VowelSynthSpectrogram, FftMatchesTheDirectDft) {
   std::mt19937 rng(7);
   std::normal_distribution<double> g;
   for (int n : {1, 2, 8, 64}) {
@@ -176,7 +176,7 @@ TEST(Spectrogram, FftMatchesTheDirectDft) {
   EXPECT_THROW(fft_radix2(bad), std::invalid_argument);
 }
 
-TEST(Spectrogram, SinusoidPeaksAtItsFrequency) {
+TEST(VowelSynthSpectrogram, SinusoidPeaksAtItsFrequency) {
   const double fs = 44100.0, f = 1234.0;
   Eigen::VectorXd x(4410);
   for (int i = 0; i < x.size(); ++i) x[i] = std::sin(2.0 * M_PI * f * i / fs);
@@ -203,7 +203,7 @@ std::uint32_t be32(const std::vector<std::uint8_t>& b, std::size_t at) {
          std::uint32_t{b[at + 3]};
 }
 
-TEST(Spectrogram, ChecksumsAndBase64MatchTheirStandards) {
+TEST(VowelSynthSpectrogram, ChecksumsAndBase64MatchTheirStandards) {
   const std::string check = "123456789";
   EXPECT_EQ(crc32(reinterpret_cast<const std::uint8_t*>(check.data()), check.size()),
             0xCBF43926U);  // ISO 3309
@@ -218,7 +218,7 @@ TEST(Spectrogram, ChecksumsAndBase64MatchTheirStandards) {
   EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
 }
 
-TEST(Spectrogram, PngDecodesToThePixels) {
+TEST(VowelSynthSpectrogram, PngDecodesToThePixels) {
   // 300 × 250 grey pixels: the raw scanlines (75,250 bytes) need two stored deflate blocks.
   const int w = 300, h = 250;
   std::vector<std::uint8_t> pixels(static_cast<std::size_t>(w * h));
