@@ -7,5 +7,5 @@ add_library(glossa_vocal_tract STATIC ${glossa_vocal_tract_sources} ${glossa_voc
 add_library(glossa::vocal_tract ALIAS glossa_vocal_tract)
 target_compile_features(glossa_vocal_tract PUBLIC cxx_std_17)
 target_include_directories(glossa_vocal_tract PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(glossa_vocal_tract PUBLIC glossa::fem glossa::muscle glossa::airway)
+target_link_libraries(glossa_vocal_tract PUBLIC glossa::fem glossa::muscle glossa::airway glossa::contact)
 glossa_set_warnings(glossa_vocal_tract)

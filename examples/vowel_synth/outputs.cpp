@@ -222,13 +222,18 @@ void write_report_md(const std::string& path, const std::vector<VowelOutcome>& o
   if (!fit.vowels.empty()) {
     out << "\n## Fit\n\nSurrogate (log-area and length secants) from " << fit.surrogate_evaluations
         << " full forward solves in " << fmt("%.2f", fit.surrogate_seconds)
-        << " s; per vowel a bounded Ceres fit (libinverse) on the surrogate's F1/F2, then full verification "
-           "solves with defect correction.\n\n| vowel | surrogate F1/F2 | verified F1/F2 | full solves | "
-           "Ceres | time [s] |\n|---|---|---|---|---|---|\n";
+        << " s; per vowel up to 4 rounds of a bounded Ceres fit (libinverse) of F1/F2 on the surrogate "
+           "with a trust region, full verification solves of the step and of half of it, and a Broyden "
+           "re-linearisation of the surrogate at every verified posture (a vowel already within 8 % at "
+           "rest needs none). Surrogate F1/F2: its prediction for the reported posture.\n\n| vowel | "
+           "surrogate F1/F2 | verified F1/F2 | full solves | Ceres | time [s] |\n|---|---|---|---|---|---|\n";
     for (const FittedVowel& v : fit.vowels) {
-      out << "| " << v.vowel << " | " << fmt("%.0f", v.surrogate_f1) << "/" << fmt("%.0f", v.surrogate_f2)
-          << " | " << fmt("%.0f", v.verified_f1) << "/" << fmt("%.0f", v.verified_f2) << " | "
-          << v.full_solves << " | " << v.summary.brief_report() << " | " << fmt("%.2f", v.seconds) << " |\n";
+      const std::string predicted = v.full_solves > 0
+                                        ? fmt("%.0f", v.surrogate_f1) + "/" + fmt("%.0f", v.surrogate_f2)
+                                        : std::string("–");
+      out << "| " << v.vowel << " | " << predicted << " | " << fmt("%.0f", v.verified_f1) << "/"
+          << fmt("%.0f", v.verified_f2) << " | " << v.full_solves << " | " << v.summary.brief_report()
+          << " | " << fmt("%.2f", v.seconds) << " |\n";
     }
   }
   out << "\n## Orderings (seed 000 with Table 1: F1 highest for /a/, F2 highest and F1 lowest for /ɪ/)\n\n";

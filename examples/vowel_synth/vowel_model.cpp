@@ -19,6 +19,11 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 int group_index(vt::MuscleGroup g) { return static_cast<int>(g); }
 
+bool same_posture(const Posture& a, const Posture& b) {
+  return a.activations == b.activations && a.jaw_angle == b.jaw_angle && a.lip_aperture == b.lip_aperture &&
+         a.lip_protrusion == b.lip_protrusion;
+}
+
 }  // namespace
 
 fem::StaticSolverOptions VowelModelOptions::default_solver() {
@@ -41,6 +46,10 @@ bool VowelModelOptions::is_valid(std::string* why) const {
     if (why != nullptr) *why = "VowelModelOptions::activation_continuation_steps must be >= 1";
     return false;
   }
+  if (!contact_options.is_valid(&reason)) {
+    if (why != nullptr) *why = "VowelModelOptions::contact_options: " + reason;
+    return false;
+  }
   if (!formant_search.is_valid(&reason)) {
     if (why != nullptr) *why = "VowelModelOptions::formant_search: " + reason;
     return false;
@@ -55,6 +64,11 @@ VowelModel::VowelModel(const VowelModelOptions& options) : options_(options), pa
   model_ = vt::build_vocal_tract(params_);
   simulation_ = vt::build_tongue_simulation(model_, params_);
   last_equilibrium_ = model_.tongue_mesh.nodes;
+  // Built either way: without contact it still measures how deep the tongue passed through the walls.
+  contact_ = std::make_shared<vt::TongueContactField>(
+      model_.surface_embedding, model_.tongue_surface,
+      std::vector<const vt::TriangleMesh*>{&model_.palate, &model_.pharynx}, options_.contact_options);
+  if (options_.contact) simulation_->fem().add_force_field(contact_);
   // One solver for all postures: it keeps the symbolic factorisation (the ordering search is costly).
   solver_ = std::make_unique<fem::StaticSolver>(simulation_->fem(), options_.solver);
   build_seconds_ = seconds_since(start);
@@ -91,10 +105,25 @@ ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
                                   " must be in [0, 1], got " + std::to_string(a));
     }
   }
+  fem::FemModel& fem = simulation_->fem();
+  if (!warm_start) {
+    for (const auto& entry : cache_) {
+      if (!same_posture(entry.first, posture)) continue;
+      // The model is left as after a solve: jaw, lips and tongue in the posture.
+      set_jaw_and_lips(posture);
+      simulation_->set_activations(posture.activations);
+      fem.positions() = entry.second.nodes;
+      fem.velocities().setZero();
+      last_equilibrium_ = entry.second.nodes;
+      ForwardResult r = entry.second;
+      r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
+      r.cached = true;
+      return r;
+    }
+  }
   ForwardResult r;
   auto start = std::chrono::steady_clock::now();
   set_jaw_and_lips(posture);
-  fem::FemModel& fem = simulation_->fem();
   fem.positions() = warm_start ? last_equilibrium_ : model_.tongue_mesh.nodes;
   fem.velocities().setZero();
   simulation_->set_activations(posture.activations);
@@ -128,6 +157,7 @@ ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
   }
   r.nodes = fem.positions();
   last_equilibrium_ = r.nodes;
+  r.contact = contact_->state(r.nodes);
   r.fem_seconds = seconds_since(start);
 
   start = std::chrono::steady_clock::now();
@@ -140,7 +170,21 @@ ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
   start = std::chrono::steady_clock::now();
   r.formants = acoustics::formants_from_transfer_function(r.tract, options_.formant_search);
   r.acoustics_seconds = seconds_since(start);
+  if (!warm_start) remember(posture, r);
   return r;
+}
+
+void VowelModel::remember(const Posture& posture, const ForwardResult& result) {
+  for (auto& entry : cache_) {
+    if (same_posture(entry.first, posture)) {
+      entry.second = result;
+      entry.second.cached = false;
+      return;
+    }
+  }
+  if (cache_.size() >= kCacheSize) cache_.erase(cache_.begin());
+  cache_.emplace_back(posture, result);
+  cache_.back().second.cached = false;
 }
 
 acoustics::AreaFunction area_function_from_rings(const vt::AirwayRings& airway) {

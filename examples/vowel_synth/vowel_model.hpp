@@ -4,24 +4,26 @@
 /// posture (11 exciter activations, jaw angle, lip aperture and protrusion) → static FEM equilibrium of
 /// the tongue with its Blemker muscle layers → deformed smooth tongue surface (trilinear embedding) →
 /// airway rings re-cast between tongue, palate, pharynx, mandible and lips → area function →
-/// transfer-function formants (libacoustics). Contact of the tongue with the palate is not resolved by the
-/// FEM here; a ring whose area vanishes (tongue through the palate) is given kMinArea.
+/// transfer-function formants (libacoustics). The static solve keeps the tongue out of the palate and the
+/// pharyngeal wall by penalty contact (vocal_tract::TongueContactField).
 
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "glossa/acoustics/area_function.hpp"
 #include "glossa/acoustics/transfer_function.hpp"
 #include "glossa/fem/static_solver.hpp"
+#include "glossa/vocal_tract/tongue_contact.hpp"
 #include "glossa/vocal_tract/tongue_simulation.hpp"
 #include "glossa/vocal_tract/vocal_tract_model.hpp"
 
 namespace glossa::vowel_synth {
 
-/// Smallest cross-section handed to the acoustics [m²] (0.05 cm²): a ring squeezed shut by a tongue
-/// that passed through the palate (no contact in the static solve) stays a narrow constriction.
+/// Smallest cross-section handed to the acoustics [m²] (0.05 cm²): a ring squeezed shut (the tongue
+/// against the palate, or through it when contact is off) stays a narrow constriction.
 constexpr double kMinArea = 5e-6;
 
 /// A vocal tract posture: everything the forward model is driven by.
@@ -44,6 +46,10 @@ struct ForwardResult {
   double fem_seconds = 0.0;           ///< wall time of the static solve [s]
   double airway_seconds = 0.0;        ///< wall time of the surface + airway rebuild [s]
   double acoustics_seconds = 0.0;     ///< wall time of the formant search [s]
+  vocal_tract::ContactState contact;  ///< tongue–wall contact at the equilibrium (empty when contact is off)
+  /// True when VowelModel::evaluate returned a stored solve of the same posture (the times above are
+  /// then zero: the work was done, and counted, when it was first solved).
+  bool cached = false;
 };
 
 /// Options of VowelModel.
@@ -54,7 +60,10 @@ struct VowelModelOptions {
   fem::StaticSolverOptions solver = default_solver();
   /// A solve from rest ramps the activations in this many equal fractions (halved on failure).
   int activation_continuation_steps = 3;
-  acoustics::FormantSearchOptions formant_search;  ///< formant search (physics = synthesizer's)
+  /// Penalty contact of the tongue with the palate and the pharyngeal wall in the static solve.
+  bool contact = true;
+  vocal_tract::TongueContactOptions contact_options;  ///< its penalty stiffness and search distance
+  acoustics::FormantSearchOptions formant_search;     ///< formant search (physics = synthesizer's)
 
   /// The static-solver defaults used here: 1 load step, relative tolerance 1e-6.
   static fem::StaticSolverOptions default_solver();
@@ -71,7 +80,16 @@ class VowelModel {
   /// Full forward solve of `posture`. With `warm_start` the FEM starts from the previous equilibrium
   /// (faster inside a fit); otherwise from the rest configuration (what reported results use, so they do
   /// not depend on what was evaluated before). @throws std::runtime_error when the static solve fails.
+  /// A solve from rest is a function of the posture alone, so postures solved from rest before (or
+  /// handed to remember()) are answered from a small store, bit for bit the same.
   ForwardResult evaluate(const Posture& posture, bool warm_start = false);
+
+  /// Stores `result`, a solve from rest of `posture` (by this or an identically built model), so that
+  /// evaluate(posture) returns it without solving. Keeps the last kCacheSize postures.
+  void remember(const Posture& posture, const ForwardResult& result);
+
+  /// Postures kept by the store of solves from rest.
+  static constexpr std::size_t kCacheSize = 12;
 
   /// The embedded model (jaw and lips of the last evaluated posture).
   const vocal_tract::VocalTractModel& model() const { return model_; }
@@ -89,8 +107,10 @@ class VowelModel {
   vocal_tract::VocalTractParameters params_;
   vocal_tract::VocalTractModel model_;
   std::unique_ptr<vocal_tract::TongueSimulation> simulation_;
+  std::shared_ptr<vocal_tract::TongueContactField> contact_;
   std::unique_ptr<fem::StaticSolver> solver_;
   Eigen::Matrix3Xd last_equilibrium_;
+  std::vector<std::pair<Posture, ForwardResult>> cache_;  // solves from rest, oldest first
   double build_seconds_ = 0.0;
 };
 

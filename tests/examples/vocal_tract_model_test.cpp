@@ -120,6 +120,25 @@ TEST(Jaw, OpeningTheJawOpensTheMouth) {
   EXPECT_NEAR(a1.length(), 0.17, 0.003);
 }
 
+TEST(Jaw, TheTractEndsInsideBothLipsWithTheJawOpen) {
+  // The jaw swings the lower lip back: the last ring must still close on both lips (its vertical rays
+  // on the lips, not escaped to the soft-tissue envelope), so the mouth end keeps the lip opening's area.
+  // (Beyond ≈ 0.08 rad the lower lip drops past the envelope's 10 mm at the mouth.)
+  for (double angle : {0.02, 0.05, 0.07}) {
+    vt::VocalTractParameters p;
+    p.jaw_angle = angle;
+    p.lips.aperture = 0.002;
+    p.lips.protrusion = 0.003;
+    const vt::VocalTractModel m = vt::build_vocal_tract(p);
+    const vt::AirwayRings& a = m.airway;
+    const int last = a.ring_count - 1, up = last * a.ring_size + a.ring_size / 4,
+              down = last * a.ring_size + 3 * a.ring_size / 4;
+    EXPECT_EQ(a.wall[static_cast<std::size_t>(up)], vt::WallSurface::kLips) << "jaw " << angle;
+    EXPECT_EQ(a.wall[static_cast<std::size_t>(down)], vt::WallSurface::kLips) << "jaw " << angle;
+    EXPECT_LT(a.areas(last), 1.5 * a.areas(last - 2)) << "jaw " << angle;
+  }
+}
+
 TEST(Lips, ProtrusionLengthensTheTractAndApertureSetsTheOpening) {
   vt::LipParameters lips;
   EXPECT_NEAR(lips.opening_area(), 0.010 * 4 * 0.022 / M_PI + 0.001 * 0.044, 1e-15);
@@ -128,6 +147,9 @@ TEST(Lips, ProtrusionLengthensTheTractAndApertureSetsTheOpening) {
   p.lips.aperture = 0.004;
   const vt::VocalTractModel m = vt::build_vocal_tract(p);
   EXPECT_NEAR(m.airway.centres(0, m.airway.ring_count - 1), lips.front_x - 0.008, 0.001);
+  // The glottis stays where it was: the protrusion adds to the length.
+  EXPECT_NEAR(m.airway.length(), 0.17 + 0.008, 0.002);
+  EXPECT_NEAR(vt::airway_options_for(p).length, p.airway.length + 0.008, 1e-15);
   const int last = m.airway.ring_count - 2;
   EXPECT_LT(m.airway.areas(last), rest_model().airway.areas(rest_model().airway.ring_count - 2));
   p.lips.aperture = -0.001;

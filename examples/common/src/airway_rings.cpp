@@ -252,7 +252,11 @@ AirwayRings build_airway(const AirwayWalls& walls, const AirwayGuide& guide, con
         const Eigen::Vector3d t = (centres[static_cast<std::size_t>(std::min(r + 1, n - 1))] -
                                    centres[static_cast<std::size_t>(std::max(r - 1, 0))])
                                       .normalized();
-        out.tangents.col(r) = t;
+        // Inside the lip channel the rings stand across the channel (the lips are sheets along x): a
+        // ring tilted by the smoothed bend behind the teeth cuts the lips obliquely, and with the jaw
+        // open its lower rays pass in front of the lower lip and escape to the envelope.
+        const bool in_lip_channel = centres[static_cast<std::size_t>(r)].x() < guide.teeth_x;
+        out.tangents.col(r) = in_lip_channel ? Eigen::Vector3d(-1.0, 0.0, 0.0) : t;
       }
       double total = 0.0;
       for (int r = 0; r < n; ++r) {

@@ -10,9 +10,24 @@ AirwayGuide airway_guide_for(const VocalTractParameters& params) {
   guide.fan_centre = params.tongue.centre;
   guide.mouth_z = params.lips.mouth_z;
   guide.teeth_x = params.lips.teeth_x;
-  // End just inside the lip front so that the last ring's rays still meet the lips.
-  guide.lip_front_x = params.lips.front_x - params.lips.protrusion + 5e-4;
+  // End just inside the front of both lips so that the last ring's rays still meet them. The lower lip
+  // rides on the mandible: opening the jaw swings its front back (about the TMJ axis above and behind
+  // it), so the tract must end behind the rearmost of the two fronts, or the last ring's lower rays
+  // escape past the lower lip to the soft-tissue envelope and the mouth end looks wide open.
+  const double upper_front = params.lips.front_x - params.lips.protrusion;
+  const Eigen::Vector3d lower_front =
+      jaw_pose(params.jaw, params.jaw_angle) *
+      Eigen::Vector3d(upper_front, 0.0, params.lips.mouth_z - 0.5 * params.lips.aperture);
+  guide.lip_front_x = std::max(upper_front, lower_front.x()) + 5e-4;
   return guide;
+}
+
+AirwayOptions airway_options_for(const VocalTractParameters& params) {
+  AirwayOptions options = params.airway;
+  // The glottis does not rise when the lips protrude: the protrusion adds to the tract length (the
+  // length-lowering of all formants that rounding with protrusion relies on, Fant 1960).
+  options.length += params.lips.protrusion;
+  return options;
 }
 
 VocalTractModel build_vocal_tract(const VocalTractParameters& params) {
@@ -55,7 +70,7 @@ AirwayRings rebuild_airway(const VocalTractModel& model, const TriangleMesh& ton
   walls.jaw = &model.jaw;
   walls.upper_lip = &model.lips.upper;
   walls.lower_lip = &model.lips.lower;
-  return build_airway(walls, airway_guide_for(params), params.airway);
+  return build_airway(walls, airway_guide_for(params), airway_options_for(params));
 }
 
 void write_model_geometry(const VocalTractModel& model, const std::string& vtk_path,

@@ -38,6 +38,10 @@ class SurfaceEmbedding {
   int element(int i) const { return element_[static_cast<std::size_t>(i)]; }
   /// Local coordinates ξ ∈ [0, 1]³ inside the element (outside that range when extrapolated).
   const Eigen::Vector3d& local_coordinates(int i) const { return local_[static_cast<std::size_t>(i)]; }
+  /// The eight nodes of point i's element (the order of weights(i)).
+  const std::array<int, 8>& nodes(int i) const { return nodes_[static_cast<std::size_t>(i)]; }
+  /// The eight trilinear weights of point i (sum 1): point = Σ_k weights(i)[k] · x[nodes(i)[k]].
+  const std::array<double, 8>& weights(int i) const { return weights_[static_cast<std::size_t>(i)]; }
   /// Largest distance of a local coordinate outside [0, 1] over all points (0 when all are inside).
   double max_extrapolation() const { return max_extrapolation_; }
 

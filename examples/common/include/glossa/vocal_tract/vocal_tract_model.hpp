@@ -70,8 +70,14 @@ struct VocalTractModel {
 VocalTractModel build_vocal_tract(const VocalTractParameters& params = {});
 
 /// The airway guide of `params` with its mouth fields (mouth height, teeth and lip front) taken from
-/// the lip parameters, so that the tract ends at the front of the (possibly protruded) lips.
+/// the lip parameters, so that the tract ends just inside the front of the (possibly protruded) lips;
+/// with the jaw open it ends behind the front of the lower lip, which the jaw swings back.
 AirwayGuide airway_guide_for(const VocalTractParameters& params);
+
+/// The airway options of `params`: `params.airway` with the lip protrusion added to the centre-line
+/// length (AirwayOptions::length is the length with the lips at rest; protruding lips move the tract end
+/// forward while the glottis stays).
+AirwayOptions airway_options_for(const VocalTractParameters& params);
 
 /// Rebuilds the airway around a (deformed) tongue surface, for the model's jaw and lips.
 AirwayRings rebuild_airway(const VocalTractModel& model, const TriangleMesh& tongue,
