@@ -271,8 +271,13 @@ vt::AirwayGuide ArtisynthVowelModel::guide_for(const Posture& posture) const {
   g.fan_centre = landmarks_.tongue_centre;
   g.mouth_z = lip_params_.mouth_z;
   g.teeth_x = lip_params_.teeth_x;
-  // End just inside the lip front so that the last ring's rays still meet the lips (as VowelModel).
-  g.lip_front_x = lip_params_.front_x - posture.lip_protrusion + 5e-4;
+  // As vocal_tract::airway_guide_for: end just inside the front of both lips, behind the rearmost of the
+  // two (opening the jaw swings the lower lip's front back about the TMJ axis), so that the last ring's
+  // rays still meet both lips.
+  const double upper_front = lip_params_.front_x - posture.lip_protrusion;
+  const Eigen::Vector3d lower_front =
+      jaw_pose_ * Eigen::Vector3d(upper_front, 0.0, lip_params_.mouth_z - 0.5 * posture.lip_aperture);
+  g.lip_front_x = std::max(upper_front, lower_front.x()) + 5e-4;
   return g;
 }
 
@@ -303,6 +308,7 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
       last_equilibrium_ = entry.second.nodes;
       ForwardResult r = entry.second;
       r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
+      r.cached = true;
       return r;
     }
   }
@@ -369,7 +375,10 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
   walls.jaw = &jaw_cast_;
   walls.upper_lip = &upper_lip_cast_;
   walls.lower_lip = &lower_lip_cast_;
-  r.airway = vt::build_airway(walls, guide_for(posture), options_.airway);
+  // Protruding lips move the tract end forward while the glottis stays (vocal_tract::airway_options_for).
+  vt::AirwayOptions airway = options_.airway;
+  airway.length += posture.lip_protrusion;
+  r.airway = vt::build_airway(walls, guide_for(posture), airway);
   // Back to the frame of the data (areas and tangents do not change under the translation).
   r.airway.vertices.row(1).array() -= options_.sagittal_offset;
   r.airway.centres.row(1).array() -= options_.sagittal_offset;
@@ -400,11 +409,13 @@ void ArtisynthVowelModel::remember(const Posture& posture, const ForwardResult& 
   for (auto& entry : cache_) {
     if (same_posture(entry.first, posture)) {
       entry.second = result;
+      entry.second.cached = false;
       return;
     }
   }
   if (cache_.size() >= kCacheSize) cache_.erase(cache_.begin());
   cache_.emplace_back(posture, result);
+  cache_.back().second.cached = false;
 }
 
 void ArtisynthVowelModel::write_geometry(const std::string& vtk_path, const std::string& svg_path,

@@ -79,7 +79,8 @@ struct ArtisynthVowelModelOptions {
   /// jaw frame drags 59 floor nodes; 0.08 rad in 3 fractions needs cuts and ≈ 90 Newton iterations,
   /// in steps of 0.02 rad ≈ 40).
   double max_jaw_step = 0.02;
-  /// Airway rings (≥ 40, 17 cm from the glottis to just inside the lip front, 24 rays per ring).
+  /// Airway rings (≥ 40, 17 cm from the glottis to just inside the lip front with the lips at rest, 24
+  /// rays per ring); a lip protrusion adds to the length.
   vocal_tract::AirwayOptions airway;
   /// Fan angles and probe length of the guide; the fan centre and the mouth fields are set from the
   /// landmarks and the lips.

@@ -197,7 +197,9 @@ TEST_F(ArtisynthModelTest, SolvesFromRestAreStoredAndReturnedBitForBit) {
   Posture p;
   p.activations = vs::table1_activations("I");
   const ForwardResult again = model_->evaluate(p, false);
-  EXPECT_EQ(again.fem_seconds, 0.0);  // answered from the store
+  EXPECT_TRUE(again.cached);  // answered from the store
+  EXPECT_FALSE(i.cached);
+  EXPECT_EQ(again.fem_seconds, 0.0);
   EXPECT_EQ((again.nodes - i.nodes).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(again.formants.frequencies, i.formants.frequencies);
   EXPECT_EQ((model_->tongue().fem().positions() - i.nodes).cwiseAbs().maxCoeff(), 0.0);
@@ -206,7 +208,7 @@ TEST_F(ArtisynthModelTest, SolvesFromRestAreStoredAndReturnedBitForBit) {
   q.lip_aperture = 0.0123;
   model_->remember(q, i);
   const ForwardResult stored = model_->evaluate(q, false);
-  EXPECT_EQ(stored.fem_seconds, 0.0);
+  EXPECT_TRUE(stored.cached);
   EXPECT_EQ(stored.formants.frequencies, i.formants.frequencies);
 }
 
