@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <glossa/contact/closest_point.hpp>
 #include <glossa/contact/collision.hpp>
 #include <glossa/contact/contact_detector.hpp>
 #include <glossa/contact/contact_projection.hpp>
 #include <set>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -70,6 +72,62 @@ TEST(ArtisynthContact, ProjectionResolvesTongueIntoPalateAndJaw) {
       }
   }
   EXPECT_GE(worst, -1e-9) << summary.brief_report() << " worst " << worst;
+}
+
+TEST(ArtisynthContact, CoherentDetectionAndProjectionEqualFullOnesOverAMotion) {
+  GLOSSA_REQUIRE_DATA(dir, "artisynth-tongue");
+  const Anatomy a(dir);
+  ContactDetectorOptions full_options;
+  full_options.temporal_coherence = false;
+  ContactDetector coherent(a.tongue.vertices, a.tongue.faces);
+  ContactDetector full(a.tongue.vertices, a.tongue.faces, full_options);
+  // The lowest midline vertices (near the genioglossus insertion) stand in for an attachment set (the
+  // real one is mapped from the FEM nodes in the benchmark): the option must not change the equivalence.
+  std::vector<int> attached;
+  for (Eigen::Index v = 0; v < a.tongue.vertices.cols(); ++v)
+    if (a.tongue.vertices(2, v) < 0.062 && std::abs(a.tongue.vertices(1, v)) < 0.01)
+      attached.push_back(static_cast<int>(v));
+  ASSERT_FALSE(attached.empty());
+  for (ContactDetector* d : {&coherent, &full}) {
+    d->add_rigid_body(a.palate.vertices, a.palate.faces, "palate");
+    const int jaw = d->add_rigid_body(a.jaw.vertices, a.jaw.faces, "jaw");
+    d->set_ignored_vertices(jaw, attached);
+  }
+  ContactResult rc, rf;
+  ContactProjection pc, pf;
+  ProjectionSummary sc, sf;
+  long vertices = 0;
+  for (int k = 0; k < 24; ++k) {
+    // Rising by up to 6 mm and back, about 0.8 mm per step at the fastest.
+    const double s = 0.5 - 0.5 * std::cos(2.0 * M_PI * k / 24);
+    Eigen::Matrix3Xd X = a.tongue.vertices;
+    X.row(2).array() += 0.006 * s;
+    coherent.update(X);
+    full.update(X);
+    coherent.detect(rc);
+    full.detect(rf);
+    auto key = [](const ContactResult& r) {
+      std::set<std::tuple<int, int, int>> pairs;
+      for (const auto& p : r.pairs) pairs.emplace(p.body, p.deforming_face, p.rigid_face);
+      std::set<std::tuple<int, int, int, double>> contacts;
+      for (const auto& c : r.vertices) contacts.emplace(c.body, c.vertex, c.rigid_face, c.depth);
+      for (const auto& c : r.features) contacts.emplace(c.body, -1 - c.face, c.rigid_face, c.gap);
+      return std::make_pair(pairs, contacts);
+    };
+    ASSERT_EQ(key(rc), key(rf)) << "step " << k;
+    vertices += static_cast<long>(rc.vertices.size());
+    Eigen::Matrix3Xd Xc = X, Xf = X;
+    pc.apply(coherent, Xc, nullptr, &sc);
+    pf.apply(full, Xf, nullptr, &sf);
+    ASSERT_EQ(sc.iterations, sf.iterations) << "step " << k;
+    ASSERT_LE((Xc - Xf).cwiseAbs().maxCoeff(), 1e-15) << "step " << k;
+  }
+  EXPECT_GT(vertices, 100);
+  // Attached vertices are never reported against the jaw.
+  for (const auto& c : rc.vertices)
+    if (c.body == 1) {
+      EXPECT_EQ(std::count(attached.begin(), attached.end(), c.vertex), 0);
+    }
 }
 
 }  // namespace
