@@ -10,8 +10,9 @@
 /// posture → static FEM equilibrium (activation continuation) → deformed FEM boundary surface → airway
 /// rings re-cast between tongue, palate, pharynx, mandible and lips → area function → transfer-function
 /// formants. The jaw opens by rotating the mandible, its attachment frame and the lower lip about a
-/// temporomandibular axis through the measured condyles. Tongue–palate contact is not resolved (as in
-/// VowelModel): a ring squeezed shut is kept at kMinArea.
+/// temporomandibular axis through the measured condyles. Tongue–palate contact is not resolved (unlike
+/// VowelModel: its penalty contact needs closed walls, and palate1 and the maxilla are open sheets): a ring
+/// squeezed shut is kept at kMinArea.
 ///
 /// The data is read from its folder (never copied into Glossa). Work based on it should cite
 /// Buchaillard, Perrier & Payan, JASA 126(4):2033–2051, 2009; Gérard, Perrier & Payan 2006; Stavness
