@@ -24,6 +24,23 @@ if(GLOSSA_BUILD_TESTS)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_vowel_synth_test.cmake)
   set_tests_properties(examples.vowel_synth PROPERTIES LABELS "examples" TIMEOUT 300)
 
+  # The same chain on the real ArtiSynth tongue (--model artisynth): Table 1 /a/ and /ɪ/, --check.
+  if(EXISTS "${GLOSSA_DATA_DIR}/artisynth-tongue/tongue.node")
+    add_test(NAME examples.vowel_synth_artisynth
+      COMMAND glossa-vowel-synth --model artisynth "${GLOSSA_DATA_DIR}/artisynth-tongue" --vowel a,I --no-fit
+              --duration 0.3 --out ${CMAKE_CURRENT_BINARY_DIR}/artisynth-output --check)
+    set_tests_properties(examples.vowel_synth_artisynth PROPERTIES LABELS "examples" TIMEOUT 300)
+  endif()
+  # A missing data folder fails before anything is built, naming the folder.
+  add_test(NAME examples.vowel_synth_artisynth_missing_data
+    COMMAND glossa-vowel-synth --model artisynth /nonexistent/artisynth-tongue --out
+            ${CMAKE_CURRENT_BINARY_DIR}/artisynth-missing)
+  set_tests_properties(examples.vowel_synth_artisynth_missing_data PROPERTIES LABELS "examples"
+    PASS_REGULAR_EXPRESSION "data folder '/nonexistent/artisynth-tongue' not found")
+  if(NOT EXISTS "${GLOSSA_DATA_DIR}/artisynth-tongue/tongue.node")
+    message(STATUS "examples.vowel_synth_artisynth not added: no ArtiSynth data in ${GLOSSA_DATA_DIR}")
+  endif()
+
   # Tests of this program's own code, in tests/examples/vowel_synth/ (a folder the generic
   # tests/examples/*_test.cpp globs do not see): *_test.cpp -> vowel_synth_tests (label "examples"),
   # *_slowtest.cpp -> vowel_synth_slow_tests (label "examples-slow"), both linking the core library.

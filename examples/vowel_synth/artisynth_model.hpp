@@ -114,7 +114,7 @@ struct ArtisynthVowelModelOptions {
 };
 
 /// Builds the real-anatomy vocal tract once and evaluates postures, like VowelModel.
-class ArtisynthVowelModel {
+class ArtisynthVowelModel final : public ForwardModel {
  public:
   /// Loads the data in `data_dir` (tongue.node, tongue.elem, muscle files, attachments, palate1.obj,
   /// badinjaw.obj, badinmaxilla.obj), measures the landmarks and builds the walls (about 1 s).
@@ -131,11 +131,19 @@ class ArtisynthVowelModel {
   /// A solve from rest is a function of the posture alone, so postures solved from rest before (or
   /// handed to remember()) are answered from a small store, bit for bit the same (the times are then
   /// zero: the work was counted when the posture was first solved).
-  ForwardResult evaluate(const Posture& posture, bool warm_start = false);
+  ForwardResult evaluate(const Posture& posture, bool warm_start = false) override;
 
   /// Stores `result`, a solve from rest of `posture` (by this or an identically built model), so that
   /// evaluate(posture) returns it without solving. Keeps the last kCacheSize postures.
-  void remember(const Posture& posture, const ForwardResult& result);
+  void remember(const Posture& posture, const ForwardResult& result) override;
+  /// An ArtisynthVowelModel of the same data folder and options.
+  std::unique_ptr<ForwardModel> make_twin() const override {
+    return std::make_unique<ArtisynthVowelModel>(data_dir_, options_);
+  }
+  /// options().formant_search.
+  const acoustics::FormantSearchOptions& formant_search() const override { return options_.formant_search; }
+  /// options().lips.
+  const vocal_tract::LipParameters& lip_parameters() const override { return options_.lips; }
 
   /// Postures kept by the store of solves from rest.
   static constexpr std::size_t kCacheSize = 12;
@@ -144,7 +152,7 @@ class ArtisynthVowelModel {
   muscle::TongueModel& tongue() { return *tongue_; }
   /// The rest FEM mesh (hex8; element_sets: the 21 muscles), e.g. for writing `<vowel>.vtu` with
   /// ForwardResult::nodes.
-  const fem::VolumeMesh& tongue_mesh() const { return tongue_->fem().mesh(); }
+  const fem::VolumeMesh& tongue_mesh() const override { return tongue_->fem().mesh(); }
   /// The data folder the model was loaded from (a second, independent model for another thread is
   /// `ArtisynthVowelModel(m.data_dir(), m.options())`).
   const std::filesystem::path& data_dir() const { return data_dir_; }
@@ -169,9 +177,9 @@ class ArtisynthVowelModel {
   /// The options.
   const ArtisynthVowelModelOptions& options() const { return options_; }
   /// One line for progress output: mesh, muscles, airway of the rest posture's guide, data folder.
-  std::string description() const;
+  std::string description() const override;
   /// Seconds spent loading the data and building the walls.
-  double build_seconds() const { return build_seconds_; }
+  double build_seconds() const override { return build_seconds_; }
 
   /// Writes the walls, `tongue` and `airway` into one legacy-VTK file (cell field `part`: 0 tongue,
   /// 1 palate, 2 pharynx, 3 mandible, 4 upper lip, 5 lower lip, 6 airway) and a midsagittal SVG.

@@ -117,11 +117,11 @@ Eigen::VectorXd PostureFitter::rest() const { return parameters(Posture{}); }
 
 // ---- construction: the surrogate ---------------------------------------------------------------------
 
-PostureFitter::PostureFitter(VowelModel& model, const PostureFitOptions& options)
+PostureFitter::PostureFitter(ForwardModel& model, const PostureFitOptions& options)
     : model_(model), options_(options) {
   std::string why;
   if (!options_.is_valid(&why)) throw std::invalid_argument(why);
-  search_ = model.options().formant_search;
+  search_ = model.formant_search();
   // Only F1 and F2 are fitted: a shorter scan, and a tight peak tolerance so that forward differences
   // of the formants are not dominated by the search's own error.
   search_.max_frequency = 3200.0;
@@ -130,7 +130,7 @@ PostureFitter::PostureFitter(VowelModel& model, const PostureFitOptions& options
   search_.tolerance = 1e-3;  // 0.3 % of a forward difference (step 1e-3 in u moves a formant ≈ 0.3 Hz)
 
   // The lip opening area is affine in the aperture (LipParameters::opening_area).
-  vocal_tract::LipParameters lips = model.options().tract.lips;
+  vocal_tract::LipParameters lips = model.lip_parameters();
   lips.aperture = 0.0;
   area_offset_ = lips.opening_area();
   lips.aperture = 0.01;
@@ -139,7 +139,7 @@ PostureFitter::PostureFitter(VowelModel& model, const PostureFitOptions& options
   area_max_ = area_offset_ + area_slope_ * options_.max_lip_aperture;
 
   const auto start = std::chrono::steady_clock::now();
-  if (options_.threads == 2) helper_ = std::make_unique<VowelModel>(model.options());
+  if (options_.threads == 2) helper_ = model.make_twin();
   const Eigen::VectorXd u0 = rest();
   // Rest and the 14 secant postures, solved in two interleaved halves on the two models.
   std::vector<Eigen::VectorXd> us(1 + kFitParameterCount, u0);
@@ -188,7 +188,7 @@ void PostureFitter::solve_all(const std::vector<Posture>& postures, std::vector<
   // thread took it or in which order: posture k goes to model k mod 2. (Flags in chars: std::vector<bool>
   // packs bits, which two threads must not write at once.)
   std::vector<char> flags(n, 0);
-  auto run = [&](VowelModel& m, std::size_t first, std::size_t stride) {
+  auto run = [&](ForwardModel& m, std::size_t first, std::size_t stride) {
     for (std::size_t k = first; k < n; k += stride) {
       try {
         results[k] = m.evaluate(postures[k], false);

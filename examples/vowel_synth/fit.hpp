@@ -82,7 +82,7 @@ class PostureFitter {
   /// Builds the surrogate with 1 + kFitParameterCount full forward solves of `model` (and, with two
   /// threads, of a second model built with the same options).
   /// @throws std::invalid_argument on invalid options; std::runtime_error when a solve fails.
-  explicit PostureFitter(VowelModel& model, const PostureFitOptions& options = {});
+  explicit PostureFitter(ForwardModel& model, const PostureFitOptions& options = {});
   ~PostureFitter();
   PostureFitter(const PostureFitter&) = delete;
   PostureFitter& operator=(const PostureFitter&) = delete;
@@ -130,8 +130,8 @@ class PostureFitter {
   void solve_all(const std::vector<Posture>& postures, std::vector<ForwardResult>& results,
                  std::vector<bool>& ok, std::vector<std::string>& errors);
 
-  VowelModel& model_;
-  std::unique_ptr<VowelModel> helper_;  // second forward model for the second thread
+  ForwardModel& model_;
+  std::unique_ptr<ForwardModel> helper_;  // second forward model for the second thread
   PostureFitOptions options_;
   acoustics::FormantSearchOptions search_;
   double area_min_ = 0.0, area_max_ = 0.0;       // lip opening area at u = 0 and u = 1 [m²]

@@ -7,7 +7,7 @@
 // Usage:
 //   glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE] [--jaw-angle RAD]
 //                      [--lip-aperture M] [--lip-protrusion M] [--f0 HZ] [--lung-pressure PA]
-//                      [--duration S] [--no-fit] [--model default] [--check]
+//                      [--duration S] [--no-fit] [--model default|artisynth [DIR]] [--check]
 //                      [--sequence V:S[,V:S...]] [--transition S] [--fem-step S]
 //                      [--fem-newton full|linearized] [--factor-age N]
 //
@@ -19,6 +19,9 @@
 // With --sequence "a:0.3,I:0.3" the static vowels are those of the sequence (plus any --vowel), and a
 // sixth stage runs the dynamic utterance (sequence.hpp) on their postures (fitted unless --no-fit):
 // sequence.wav, sequence_areas.csv, sequence_formants.csv, sequence_spectrogram.svg and sequence.md.
+// With --model artisynth [DIR] the same static chain runs on the real ArtiSynth tongue and its palate
+// (artisynth_model.hpp; DIR defaults to $GLOSSA_DATA_DIR/artisynth-tongue, else
+// ../shared/data/artisynth-tongue).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "artisynth_model.hpp"
 #include "fit.hpp"
 #include "glossa/acoustics/lpc.hpp"
 #include "glossa/acoustics/tract_synthesizer.hpp"
@@ -63,14 +67,23 @@ struct Arguments {
   bool check = false;
   std::vector<SequenceItem> sequence;  // empty: static vowels only
   SequenceOptions sequence_options;
+  std::string model = "default";  // or "artisynth"
+  std::string model_dir;          // data folder of --model artisynth
 };
+
+/// The ArtiSynth data folder when --model artisynth names none.
+std::string default_artisynth_dir() {
+  const char* env = std::getenv("GLOSSA_DATA_DIR");
+  if (env != nullptr && *env != '\0') return (std::filesystem::path(env) / "artisynth-tongue").string();
+  return "../shared/data/artisynth-tongue";
+}
 
 void usage() {
   std::fprintf(
       stderr,
       "usage: glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE]\n"
       "         [--jaw-angle RAD] [--lip-aperture M] [--lip-protrusion M] [--f0 HZ]\n"
-      "         [--lung-pressure PA] [--duration S] [--no-fit] [--model default] [--check]\n"
+      "         [--lung-pressure PA] [--duration S] [--no-fit] [--model default|artisynth [DIR]] [--check]\n"
       "         [--sequence V:S[,V:S...]] [--transition S] [--fem-step S] [--fem-newton full|linearized]\n"
       "         [--factor-age N]\n"
       "vowels: schwa U a I (default all); FILE: 'muscle value' lines (GGA ... VERT, activation 0..1)\n"
@@ -141,10 +154,14 @@ Arguments parse(int argc, char** argv) {
     } else if (flag == "--no-fit") {
       a.fit = false;
     } else if (flag == "--model") {
-      const std::string m = value();
-      if (m != "default") {
-        throw std::invalid_argument(
-            "--model: only 'default' (the embedded vocal tract) is available in this build");
+      a.model = value();
+      if (a.model == "artisynth") {
+        // The data folder is optional: the next argument, unless it is another option.
+        a.model_dir = (i + 1 < argc && std::string(argv[i + 1]).rfind("--", 0) != 0)
+                          ? argv[++i]
+                          : default_artisynth_dir();
+      } else if (a.model != "default") {
+        throw std::invalid_argument("--model: '" + a.model + "' is not a model (default, artisynth [DIR])");
       }
     } else if (flag == "--sequence") {
       a.sequence = parse_sequence(value());
@@ -180,6 +197,10 @@ Arguments parse(int argc, char** argv) {
     }
   }
   if (!a.sequence.empty()) {
+    if (a.model != "default") {
+      throw std::invalid_argument("--sequence runs on the embedded tract only (not with --model " + a.model +
+                                  ")");
+    }
     if (!a.activations_file.empty()) {
       throw std::invalid_argument(
           "--activations cannot be combined with --sequence (every vowel would get the same posture)");
@@ -192,6 +213,10 @@ Arguments parse(int argc, char** argv) {
   }
   if (a.vowels.empty()) {
     for (const VowelInfo& v : vowels()) a.vowels.push_back(v.name);
+  }
+  if (a.model == "artisynth" && !std::filesystem::is_directory(a.model_dir)) {
+    throw std::invalid_argument("--model artisynth: data folder '" + a.model_dir +
+                                "' not found (give it after 'artisynth' or set GLOSSA_DATA_DIR)");
   }
   if (!(a.jaw_angle >= 0.0 && a.jaw_angle <= 0.3))
     throw std::invalid_argument("--jaw-angle must be in [0, 0.3] rad");
@@ -266,7 +291,7 @@ double estimate_f0(const Eigen::VectorXd& x, double fs) {
 }
 
 /// One synthesized vowel of one activation source.
-VowelOutcome produce(VowelModel& model, const VowelInfo& info, const std::string& source,
+VowelOutcome produce(ForwardModel& model, const VowelInfo& info, const std::string& source,
                      const Posture& posture, const std::string& stem, const Arguments& args, double tension,
                      StageTimes& times) {
   VowelOutcome o;
@@ -304,9 +329,9 @@ VowelOutcome produce(VowelModel& model, const VowelInfo& info, const std::string
   acoustics::write_wav((dir / (stem + ".wav")).string(), audio, fs);
   vt::write_area_function_csv((dir / (stem + "_area.csv")).string(), o.forward.airway);
   fem::MeshData data;
-  data.add_point_vectors("displacement", o.forward.nodes - model.model().tongue_mesh.nodes);
-  data.add_element_sets(model.model().tongue_mesh, "muscle_");
-  fem::write_vtu(dir / (stem + ".vtu"), model.model().tongue_mesh, data, o.forward.nodes);
+  data.add_point_vectors("displacement", o.forward.nodes - model.tongue_mesh().nodes);
+  data.add_element_sets(model.tongue_mesh(), "muscle_");
+  fem::write_vtu(dir / (stem + ".vtu"), model.tongue_mesh(), data, o.forward.nodes);
   times.output += seconds_since(start);
   std::printf("  %-6s %-9s F1 %.0f F2 %.0f F3 %.0f Hz | LPC %.0f %.0f %.0f Hz | f0 %.1f Hz | %s\n",
               info.name.c_str(), source.c_str(), f[0], f[1], f[2], o.lpc[0], o.lpc[1], o.lpc[2], o.f0,
@@ -395,13 +420,18 @@ int run(const Arguments& args) {
   Eigen::VectorXd file_activations;
   if (!args.activations_file.empty()) file_activations = read_activations(args.activations_file);
 
-  std::printf("[1/%d] building the embedded vocal tract and tongue simulation ...\n", stages);
-  VowelModel model;
+  std::unique_ptr<ForwardModel> model_owner;
+  if (args.model == "artisynth") {
+    std::printf("[1/%d] loading the ArtiSynth tongue from %s ...\n", stages, args.model_dir.c_str());
+    const ArtisynthVowelModelOptions options;  // named: GCC 12 misreads a defaulted `= {}` here
+    model_owner = std::make_unique<ArtisynthVowelModel>(args.model_dir, options);
+  } else {
+    std::printf("[1/%d] building the embedded vocal tract and tongue simulation ...\n", stages);
+    model_owner = std::make_unique<VowelModel>();
+  }
+  ForwardModel& model = *model_owner;
   times.build = model.build_seconds();
-  std::printf("      %d hex elements, %d nodes, %zu muscle bundles, airway %d rings %.2f cm (%.2f s)\n",
-              static_cast<int>(model.model().tongue_mesh.elements.size()),
-              model.model().tongue_mesh.node_count(), model.model().muscles.size(),
-              model.model().airway.ring_count, 100.0 * model.model().airway.length(), times.build);
+  std::printf("      %s (%.2f s)\n", model.description().c_str(), times.build);
 
   double tension = 1.0;
   if (args.f0 > 0.0) {
@@ -465,7 +495,9 @@ int run(const Arguments& args) {
     std::printf("[6/6] dynamic utterance (--sequence) ...\n");
     const auto sequence_start = std::chrono::steady_clock::now();
     sequence_problems =
-        run_sequence_stage(model, args, tension, outcomes, args.fit ? "fitted" : first_source);
+        // parse() allows --sequence only with the embedded tract.
+        run_sequence_stage(dynamic_cast<VowelModel&>(model), args, tension, outcomes,
+                           args.fit ? "fitted" : first_source);
     sequence_seconds = seconds_since(sequence_start);
   }
   times.total = seconds_since(total_start);

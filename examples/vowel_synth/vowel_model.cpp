@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -90,6 +91,15 @@ void VowelModel::set_jaw_and_lips(const Posture& posture) {
   model_.jaw = vt::transformed(model_.jaw_rest, model_.jaw_pose);
   model_.lips = vt::build_lips(params_.lips, model_.jaw_pose);
   simulation_->set_jaw_angle(posture.jaw_angle);
+}
+
+std::string VowelModel::description() const {
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "embedded tract: %d hex elements, %d nodes, %zu muscle bundles, airway %d rings %.2f cm",
+                static_cast<int>(model_.tongue_mesh.elements.size()), model_.tongue_mesh.node_count(),
+                model_.muscles.size(), model_.airway.ring_count, 100.0 * model_.airway.length());
+  return line;
 }
 
 ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {

@@ -71,8 +71,32 @@ struct VowelModelOptions {
   bool is_valid(std::string* why) const;
 };
 
+/// What the program, the fit and the outputs need of a vocal tract model: the forward chain posture →
+/// formants, and what describes it. Implemented by VowelModel (the embedded tract) and
+/// ArtisynthVowelModel (the real ArtiSynth tongue, `--model artisynth`).
+class ForwardModel {
+ public:
+  virtual ~ForwardModel() = default;
+  /// Full forward solve of `posture` (see VowelModel::evaluate).
+  virtual ForwardResult evaluate(const Posture& posture, bool warm_start = false) = 0;
+  /// Stores a solve from rest of `posture` so that evaluate(posture) returns it without solving.
+  virtual void remember(const Posture& posture, const ForwardResult& result) = 0;
+  /// An independent model built identically (the fit's second thread solves on it).
+  virtual std::unique_ptr<ForwardModel> make_twin() const = 0;
+  /// The rest FEM mesh of the tongue (ForwardResult::nodes are its deformed nodes).
+  virtual const fem::VolumeMesh& tongue_mesh() const = 0;
+  /// The formant search of the forward solves (physics = synthesizer's).
+  virtual const acoustics::FormantSearchOptions& formant_search() const = 0;
+  /// The lip shape whose opening area the fit parameterises.
+  virtual const vocal_tract::LipParameters& lip_parameters() const = 0;
+  /// Seconds spent building the model.
+  virtual double build_seconds() const = 0;
+  /// One line for progress output.
+  virtual std::string description() const = 0;
+};
+
 /// Builds the embedded tract and its tongue simulation once and evaluates postures.
-class VowelModel {
+class VowelModel final : public ForwardModel {
  public:
   /// Builds the model (about 1 s). @throws std::invalid_argument on invalid options.
   explicit VowelModel(const VowelModelOptions& options = {});
@@ -82,14 +106,25 @@ class VowelModel {
   /// not depend on what was evaluated before). @throws std::runtime_error when the static solve fails.
   /// A solve from rest is a function of the posture alone, so postures solved from rest before (or
   /// handed to remember()) are answered from a small store, bit for bit the same.
-  ForwardResult evaluate(const Posture& posture, bool warm_start = false);
+  ForwardResult evaluate(const Posture& posture, bool warm_start = false) override;
 
   /// Stores `result`, a solve from rest of `posture` (by this or an identically built model), so that
   /// evaluate(posture) returns it without solving. Keeps the last kCacheSize postures.
-  void remember(const Posture& posture, const ForwardResult& result);
+  void remember(const Posture& posture, const ForwardResult& result) override;
 
   /// Postures kept by the store of solves from rest.
   static constexpr std::size_t kCacheSize = 12;
+
+  /// A VowelModel with the same options.
+  std::unique_ptr<ForwardModel> make_twin() const override { return std::make_unique<VowelModel>(options_); }
+  /// The embedded hex tongue at rest.
+  const fem::VolumeMesh& tongue_mesh() const override { return model_.tongue_mesh; }
+  /// options().formant_search.
+  const acoustics::FormantSearchOptions& formant_search() const override { return options_.formant_search; }
+  /// options().tract.lips.
+  const vocal_tract::LipParameters& lip_parameters() const override { return options_.tract.lips; }
+  /// Elements, nodes, bundles and the rest airway.
+  std::string description() const override;
 
   /// The embedded model (jaw and lips of the last evaluated posture).
   const vocal_tract::VocalTractModel& model() const { return model_; }
@@ -98,7 +133,7 @@ class VowelModel {
   /// The options.
   const VowelModelOptions& options() const { return options_; }
   /// Seconds spent building the model and the simulation.
-  double build_seconds() const { return build_seconds_; }
+  double build_seconds() const override { return build_seconds_; }
 
  private:
   void set_jaw_and_lips(const Posture& posture);
