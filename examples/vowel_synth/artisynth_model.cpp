@@ -34,11 +34,6 @@ vt::TriangleMesh read_surface(const std::filesystem::path& dir, const char* name
   return mesh;
 }
 
-bool same_posture(const Posture& a, const Posture& b) {
-  return a.activations == b.activations && a.jaw_angle == b.jaw_angle && a.lip_aperture == b.lip_aperture &&
-         a.lip_protrusion == b.lip_protrusion;
-}
-
 [[noreturn]] void no_landmark(const std::string& what) {
   throw std::runtime_error("measure_artisynth_landmarks: " + what);
 }
@@ -282,31 +277,19 @@ vt::AirwayGuide ArtisynthVowelModel::guide_for(const Posture& posture) const {
 }
 
 ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_start) {
-  if (posture.activations.size() != vt::kMuscleGroupCount) {
-    throw std::invalid_argument("Posture::activations must have " + std::to_string(vt::kMuscleGroupCount) +
-                                " entries, got " + std::to_string(posture.activations.size()));
-  }
-  for (int j = 0; j < posture.activations.size(); ++j) {
-    const double a = posture.activations[j];
-    if (!(a >= 0.0 && a <= 1.0)) {
-      throw std::invalid_argument("activation of " +
-                                  vt::to_string(vt::all_muscle_groups()[static_cast<std::size_t>(j)]) +
-                                  " must be in [0, 1], got " + std::to_string(a));
-    }
-  }
+  check_posture(posture);
   fem::FemModel& fem = tongue_->fem();
   const int jaw_frame = tongue_->jaw_frame();
   if (!warm_start) {
-    for (const auto& entry : cache_) {
-      if (!same_posture(entry.first, posture)) continue;
+    if (const ForwardResult* stored = store_.find(posture)) {
       // Leave the model as after a solve: jaw, lips, activations and tongue in the posture.
       set_jaw_and_lips(posture);
       set_activations(posture.activations);
       fem.set_frame_pose(jaw_frame, jaw_pose_);
-      fem.positions() = entry.second.nodes;
+      fem.positions() = stored->nodes;
       fem.velocities().setZero();
-      last_equilibrium_ = entry.second.nodes;
-      ForwardResult r = entry.second;
+      last_equilibrium_ = stored->nodes;
+      ForwardResult r = *stored;
       r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
       r.cached = true;
       return r;
@@ -406,16 +389,7 @@ std::string ArtisynthVowelModel::description() const {
 }
 
 void ArtisynthVowelModel::remember(const Posture& posture, const ForwardResult& result) {
-  for (auto& entry : cache_) {
-    if (same_posture(entry.first, posture)) {
-      entry.second = result;
-      entry.second.cached = false;
-      return;
-    }
-  }
-  if (cache_.size() >= kCacheSize) cache_.erase(cache_.begin());
-  cache_.emplace_back(posture, result);
-  cache_.back().second.cached = false;
+  store_.put(posture, result);
 }
 
 void ArtisynthVowelModel::write_geometry(const std::string& vtk_path, const std::string& svg_path,

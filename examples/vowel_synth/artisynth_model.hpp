@@ -212,7 +212,7 @@ class ArtisynthVowelModel final : public ForwardModel {
   Eigen::Isometry3d jaw_pose_ = Eigen::Isometry3d::Identity();
   Eigen::Matrix3Xd rest_nodes_;
   Eigen::Matrix3Xd last_equilibrium_;
-  std::vector<std::pair<Posture, ForwardResult>> cache_;  // solves from rest, oldest first
+  RestSolveStore store_{kCacheSize};
   double build_seconds_ = 0.0;
 };
 

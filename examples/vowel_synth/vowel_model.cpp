@@ -27,6 +27,42 @@ bool same_posture(const Posture& a, const Posture& b) {
 
 }  // namespace
 
+void check_posture(const Posture& posture) {
+  if (posture.activations.size() != vt::kMuscleGroupCount) {
+    throw std::invalid_argument("Posture::activations must have " + std::to_string(vt::kMuscleGroupCount) +
+                                " entries, got " + std::to_string(posture.activations.size()));
+  }
+  for (int j = 0; j < posture.activations.size(); ++j) {
+    const double a = posture.activations[j];
+    if (!(a >= 0.0 && a <= 1.0)) {
+      throw std::invalid_argument("activation of " +
+                                  vt::to_string(vt::all_muscle_groups()[static_cast<std::size_t>(j)]) +
+                                  " must be in [0, 1], got " + std::to_string(a));
+    }
+  }
+}
+
+const ForwardResult* RestSolveStore::find(const Posture& posture) const {
+  for (const auto& entry : entries_) {
+    if (same_posture(entry.first, posture)) return &entry.second;
+  }
+  return nullptr;
+}
+
+void RestSolveStore::put(const Posture& posture, const ForwardResult& result) {
+  for (auto& entry : entries_) {
+    if (same_posture(entry.first, posture)) {
+      entry.second = result;
+      entry.second.cached = false;
+      return;
+    }
+  }
+  if (capacity_ == 0) return;
+  if (entries_.size() >= capacity_) entries_.erase(entries_.begin());
+  entries_.emplace_back(posture, result);
+  entries_.back().second.cached = false;
+}
+
 fem::StaticSolverOptions VowelModelOptions::default_solver() {
   fem::StaticSolverOptions o;
   o.load_steps = 1;
@@ -103,29 +139,17 @@ std::string VowelModel::description() const {
 }
 
 ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
-  if (posture.activations.size() != vt::kMuscleGroupCount) {
-    throw std::invalid_argument("Posture::activations must have " + std::to_string(vt::kMuscleGroupCount) +
-                                " entries, got " + std::to_string(posture.activations.size()));
-  }
-  for (int j = 0; j < posture.activations.size(); ++j) {
-    const double a = posture.activations[j];
-    if (!(a >= 0.0 && a <= 1.0)) {
-      throw std::invalid_argument("activation of " +
-                                  vt::to_string(vt::all_muscle_groups()[static_cast<std::size_t>(j)]) +
-                                  " must be in [0, 1], got " + std::to_string(a));
-    }
-  }
+  check_posture(posture);
   fem::FemModel& fem = simulation_->fem();
   if (!warm_start) {
-    for (const auto& entry : cache_) {
-      if (!same_posture(entry.first, posture)) continue;
+    if (const ForwardResult* stored = store_.find(posture)) {
       // The model is left as after a solve: jaw, lips and tongue in the posture.
       set_jaw_and_lips(posture);
       simulation_->set_activations(posture.activations);
-      fem.positions() = entry.second.nodes;
+      fem.positions() = stored->nodes;
       fem.velocities().setZero();
-      last_equilibrium_ = entry.second.nodes;
-      ForwardResult r = entry.second;
+      last_equilibrium_ = stored->nodes;
+      ForwardResult r = *stored;
       r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
       r.cached = true;
       return r;
@@ -185,16 +209,7 @@ ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
 }
 
 void VowelModel::remember(const Posture& posture, const ForwardResult& result) {
-  for (auto& entry : cache_) {
-    if (same_posture(entry.first, posture)) {
-      entry.second = result;
-      entry.second.cached = false;
-      return;
-    }
-  }
-  if (cache_.size() >= kCacheSize) cache_.erase(cache_.begin());
-  cache_.emplace_back(posture, result);
-  cache_.back().second.cached = false;
+  store_.put(posture, result);
 }
 
 acoustics::AreaFunction area_function_from_rings(const vt::AirwayRings& airway) {

@@ -71,6 +71,26 @@ struct VowelModelOptions {
   bool is_valid(std::string* why) const;
 };
 
+/// Throws std::invalid_argument when `posture` has not one activation per muscle group or one outside
+/// [0, 1] (naming the group).
+void check_posture(const Posture& posture);
+
+/// The last few solves from rest, by posture. A solve from rest is a function of the posture alone, so a
+/// stored result stands for a new solve bit for bit; the fit's verified postures are answered from it.
+class RestSolveStore {
+ public:
+  /// Keeps at most `capacity` postures (the oldest goes first).
+  explicit RestSolveStore(std::size_t capacity) : capacity_(capacity) {}
+  /// The stored result of exactly this posture, or null.
+  const ForwardResult* find(const Posture& posture) const;
+  /// Stores (or replaces) the result of `posture`, marked not cached.
+  void put(const Posture& posture, const ForwardResult& result);
+
+ private:
+  std::size_t capacity_;
+  std::vector<std::pair<Posture, ForwardResult>> entries_;  // oldest first
+};
+
 /// What the program, the fit and the outputs need of a vocal tract model: the forward chain posture →
 /// formants, and what describes it. Implemented by VowelModel (the embedded tract) and
 /// ArtisynthVowelModel (the real ArtiSynth tongue, `--model artisynth`).
@@ -145,7 +165,7 @@ class VowelModel final : public ForwardModel {
   std::shared_ptr<vocal_tract::TongueContactField> contact_;
   std::unique_ptr<fem::StaticSolver> solver_;
   Eigen::Matrix3Xd last_equilibrium_;
-  std::vector<std::pair<Posture, ForwardResult>> cache_;  // solves from rest, oldest first
+  RestSolveStore store_{kCacheSize};
   double build_seconds_ = 0.0;
 };
 
