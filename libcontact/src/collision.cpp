@@ -71,6 +71,26 @@ bool spheres_disjoint(const Eigen::Vector3d& x_centre, double x_radius, const Ei
   return (y_centre - x_centre).squaredNorm() > reach * reach;
 }
 
+constexpr double kSqrt3 = 1.7320508075688772;
+
+// Whether node x of a tree in the world frame, its box grown by `margin` on every side, and node y of a
+// tree placed by R, t (skipped when `identity`) are disjoint: bounding spheres first, then the 15 axes.
+// One test for every traversal, so that they all prune by exactly the same arithmetic (margin 0 adds
+// exact zeros).
+bool nodes_disjoint(const MeshBvh::Node& x, const MeshBvh::Node& y, bool identity, const Eigen::Matrix3d& R,
+                    const Eigen::Vector3d& t, double margin = 0.0) {
+  const Eigen::Vector3d extent = x.box.extent.array() + margin;
+  // |extent + margin| <= |extent| + sqrt(3) margin: a sphere at least as large as the grown box's.
+  const double radius = x.radius + kSqrt3 * margin;
+  if (identity) {
+    return spheres_disjoint(x.box.To, radius, y.box.To, y.radius) ||
+           boxes_disjoint(x.box.axis, x.box.To, extent, y.box.axis, y.box.To, y.box.extent);
+  }
+  const Eigen::Vector3d y_centre = R * y.box.To + t;
+  return spheres_disjoint(x.box.To, radius, y_centre, y.radius) ||
+         boxes_disjoint(x.box.axis, x.box.To, extent, R * y.box.axis, y_centre, y.box.extent);
+}
+
 // The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
 // that collide() and CoherentCollider decide every pair by exactly the same arithmetic.
 bool faces_intersect(const MeshBvh& a, const MeshBvh& b, bool identity, const Eigen::Matrix3d& R,
@@ -108,13 +128,7 @@ struct Traversal {
   const bool identity;  // b is in the world frame: skip the transform in every box test
 
   bool overlap(const MeshBvh::Node& x, const MeshBvh::Node& y) const {
-    if (identity) {
-      if (spheres_disjoint(x.box.To, x.radius, y.box.To, y.radius)) return false;
-      return !boxes_disjoint(x.box.axis, x.box.To, x.box.extent, y.box.axis, y.box.To, y.box.extent);
-    }
-    const Eigen::Vector3d y_centre = R * y.box.To + t;
-    if (spheres_disjoint(x.box.To, x.radius, y_centre, y.radius)) return false;
-    return !boxes_disjoint(x.box.axis, x.box.To, x.box.extent, R * y.box.axis, y_centre, y.box.extent);
+    return !nodes_disjoint(x, y, identity, R, t);
   }
 
   // Tests one face pair; returns false once max_pairs is reached, to unwind the recursion.
@@ -185,7 +199,6 @@ namespace {
 // A displacement counts as within the margin up to this relative shortfall, which keeps rounding in the
 // frame change (about 1e-16 relative) from ever admitting a face that moved by exactly the margin.
 constexpr double kMarginSafety = 1e-9;
-constexpr double kSqrt3 = 1.7320508075688772;
 // Node pairs with at most this many face pairs become candidates without descending further. 1 (leaf
 // pairs whose boxes overlap) measured best on the tongue against palate and jaw: 2 and 4 cost 1-15 %
 // more instructions per step (fewer box tests, more candidates to test every step).
@@ -211,19 +224,7 @@ struct CandidateTraversal {
     const MeshBvh::Node& na = a.node(i);
     const MeshBvh::Node& nb = b.node(j);
     if (na.face >= 0 ? ignored[na.face] != 0 : all_ignored[i] != 0) return;
-    const Eigen::Vector3d grown = na.box.extent.array() + margin;
-    // |extent + margin| <= |extent| + sqrt(3) margin: a sphere at least as large as the grown box's.
-    const double grown_radius = na.radius + kSqrt3 * margin;
-    bool disjoint;
-    if (identity) {
-      disjoint = spheres_disjoint(na.box.To, grown_radius, nb.box.To, nb.radius) ||
-                 boxes_disjoint(na.box.axis, na.box.To, grown, nb.box.axis, nb.box.To, nb.box.extent);
-    } else {
-      const Eigen::Vector3d y_centre = R * nb.box.To + t;
-      disjoint = spheres_disjoint(na.box.To, grown_radius, y_centre, nb.radius) ||
-                 boxes_disjoint(na.box.axis, na.box.To, grown, R * nb.box.axis, y_centre, nb.box.extent);
-    }
-    if (disjoint) return;
+    if (nodes_disjoint(na, nb, identity, R, t, margin)) return;
     const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
     if (na.num_faces * nb.num_faces <= kCandidateBucket) {
       // Small node pairs: every face pair is a candidate (a triangle test per step is cheaper than the
@@ -264,16 +265,7 @@ struct DirectTraversal {
     const MeshBvh::Node& na = a.node(i);
     const MeshBvh::Node& nb = b.node(j);
     if (na.face >= 0 ? ignored[na.face] != 0 : all_ignored[i] != 0) return;
-    if (identity) {
-      if (spheres_disjoint(na.box.To, na.radius, nb.box.To, nb.radius) ||
-          boxes_disjoint(na.box.axis, na.box.To, na.box.extent, nb.box.axis, nb.box.To, nb.box.extent))
-        return;
-    } else {
-      const Eigen::Vector3d y_centre = R * nb.box.To + t;
-      if (spheres_disjoint(na.box.To, na.radius, y_centre, nb.radius) ||
-          boxes_disjoint(na.box.axis, na.box.To, na.box.extent, R * nb.box.axis, y_centre, nb.box.extent))
-        return;
-    }
+    if (nodes_disjoint(na, nb, identity, R, t)) return;
     const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
     if (na.num_faces * nb.num_faces <= kBucket) {
       const std::vector<int>& oa = a.leaf_order();
