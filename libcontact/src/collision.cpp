@@ -77,18 +77,19 @@ constexpr double kSqrt3 = 1.7320508075688772;
 // tree placed by R, t (skipped when `identity`) are disjoint: bounding spheres first, then the 15 axes.
 // One test for every traversal, so that they all prune by exactly the same arithmetic (margin 0 adds
 // exact zeros).
-bool nodes_disjoint(const MeshBvh::Node& x, const MeshBvh::Node& y, bool identity, const Eigen::Matrix3d& R,
-                    const Eigen::Vector3d& t, double margin = 0.0) {
-  const Eigen::Vector3d extent = x.box.extent.array() + margin;
+inline bool nodes_disjoint(const MeshBvh::Node& x, const MeshBvh::Node& y, bool identity,
+                           const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double margin = 0.0) {
   // |extent + margin| <= |extent| + sqrt(3) margin: a sphere at least as large as the grown box's.
   const double radius = x.radius + kSqrt3 * margin;
   if (identity) {
-    return spheres_disjoint(x.box.To, radius, y.box.To, y.radius) ||
-           boxes_disjoint(x.box.axis, x.box.To, extent, y.box.axis, y.box.To, y.box.extent);
+    if (spheres_disjoint(x.box.To, radius, y.box.To, y.radius)) return true;
+    return boxes_disjoint(x.box.axis, x.box.To, x.box.extent.array() + margin, y.box.axis, y.box.To,
+                          y.box.extent);
   }
   const Eigen::Vector3d y_centre = R * y.box.To + t;
-  return spheres_disjoint(x.box.To, radius, y_centre, y.radius) ||
-         boxes_disjoint(x.box.axis, x.box.To, extent, R * y.box.axis, y_centre, y.box.extent);
+  if (spheres_disjoint(x.box.To, radius, y_centre, y.radius)) return true;
+  return boxes_disjoint(x.box.axis, x.box.To, x.box.extent.array() + margin, R * y.box.axis, y_centre,
+                        y.box.extent);
 }
 
 // The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
