@@ -13,29 +13,15 @@
 #include <utility>
 #include <vector>
 
+#include "contact_test_meshes.hpp"
 #include "glossa_test_data.hpp"
 
 namespace glossa::contact {
 namespace {
 
-std::vector<std::pair<int, int>> sorted_pairs(const CollisionResult& r) {
-  std::vector<std::pair<int, int>> out;
-  for (const auto& p : r.pairs) out.emplace_back(p.face_a, p.face_b);
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using test::sorted_pairs;
 
-struct Anatomy {
-  TriangleMesh tongue, palate, jaw;
-  Eigen::Matrix3Xd raised;
-  explicit Anatomy(const std::filesystem::path& dir)
-      : tongue(read_obj((dir / "tongue.obj").string())),
-        palate(read_obj((dir / "palate1.obj").string())),
-        jaw(read_obj((dir / "badinjaw.obj").string(), 1e-3)) {
-    raised = tongue.vertices;
-    raised.row(2).array() += 0.006;
-  }
-};
+using Anatomy = test::ArtisynthAnatomy;
 
 TEST(ArtisynthContactSlow, TreeQueryEqualsBruteForce) {
   GLOSSA_REQUIRE_DATA(dir, "artisynth-tongue");

@@ -14,22 +14,13 @@
 #include <utility>
 #include <vector>
 
+#include "contact_test_meshes.hpp"
 #include "glossa_test_data.hpp"
 
 namespace glossa::contact {
 namespace {
 
-struct Anatomy {
-  TriangleMesh tongue, palate, jaw;
-  Eigen::Matrix3Xd raised;
-  explicit Anatomy(const std::filesystem::path& dir)
-      : tongue(read_obj((dir / "tongue.obj").string())),
-        palate(read_obj((dir / "palate1.obj").string())),
-        jaw(read_obj((dir / "badinjaw.obj").string(), 1e-3)) {
-    raised = tongue.vertices;
-    raised.row(2).array() += 0.006;
-  }
-};
+using Anatomy = test::ArtisynthAnatomy;
 
 TEST(ArtisynthContact, MeshesReadInMetres) {
   GLOSSA_REQUIRE_DATA(dir, "artisynth-tongue");

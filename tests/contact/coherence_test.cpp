@@ -21,12 +21,7 @@
 namespace glossa::contact {
 namespace {
 
-std::vector<std::pair<int, int>> sorted_pairs(const CollisionResult& r) {
-  std::vector<std::pair<int, int>> out;
-  for (const auto& p : r.pairs) out.emplace_back(p.face_a, p.face_b);
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using test::sorted_pairs;
 
 // A random rigid pose near `centre`, rotated by up to `angle` [rad] about a random axis.
 Eigen::Isometry3d random_pose(std::mt19937& rng, const Eigen::Vector3d& centre, double shift, double angle) {

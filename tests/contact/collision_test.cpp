@@ -12,12 +12,7 @@
 namespace glossa::contact {
 namespace {
 
-std::vector<std::pair<int, int>> sorted_pairs(const CollisionResult& r) {
-  std::vector<std::pair<int, int>> out;
-  for (const auto& p : r.pairs) out.emplace_back(p.face_a, p.face_b);
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using test::sorted_pairs;
 
 TEST(Collide, TreeEqualsBruteForceOnRandomDeformations) {
   std::mt19937 rng(17);

@@ -1,7 +1,11 @@
 #pragma once
-// Procedural test surfaces for the contact tests: icospheres, planar grids, tetrahedra.
+// Test surfaces and helpers for the contact tests: icospheres, planar grids, tetrahedra, the ArtiSynth
+// anatomy, sorted collision pairs.
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <filesystem>
+#include <glossa/contact/collision.hpp>
 #include <glossa/contact/triangle_mesh.hpp>
 #include <map>
 #include <random>
@@ -93,5 +97,27 @@ inline Eigen::Matrix3Xd deform(const Eigen::Matrix3Xd& V, double amplitude, doub
       for (int j = 0; j < 3; ++j) out(i, c) += a(i, j) * std::sin(k.row(j).dot(V.col(c)) + j);
   return out;
 }
+
+// The face pairs of a collision result, sorted (queries are compared as sets).
+inline std::vector<std::pair<int, int>> sorted_pairs(const CollisionResult& r) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& p : r.pairs) out.emplace_back(p.face_a, p.face_b);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// tongue.obj, palate1.obj and the Badin jaw (millimetres → metres) of the ArtiSynth data in `dir`, and
+// the tongue raised 6 mm into the palate.
+struct ArtisynthAnatomy {
+  TriangleMesh tongue, palate, jaw;
+  Eigen::Matrix3Xd raised;
+  explicit ArtisynthAnatomy(const std::filesystem::path& dir)
+      : tongue(read_obj((dir / "tongue.obj").string())),
+        palate(read_obj((dir / "palate1.obj").string())),
+        jaw(read_obj((dir / "badinjaw.obj").string(), 1e-3)) {
+    raised = tongue.vertices;
+    raised.row(2).array() += 0.006;
+  }
+};
 
 }  // namespace glossa::contact::test
