@@ -8,8 +8,8 @@ set -euo pipefail
 
 GLOSSA_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 # libopenblas0-serial becomes the system libblas.so.3 (Debian alternatives): CHOLMOD's supernodal kernels
-# are dense BLAS calls, 4-5x faster than with the reference BLAS; the serial build because the solvers are
-# single-threaded by design and a threaded BLAS oversubscribes the cores for these small blocks.
+# are dense BLAS calls, 4-5x faster than with the reference BLAS; the serial build because threads do not pay
+# for blocks this small (the pthread build took 11 ms per tongue factorisation against 7-10 ms serial).
 GLOSSA_PACKAGES=(g++ make cmake pkg-config libeigen3-dev libsuitesparse-dev libopenblas0-serial libceres-dev
   libfcl-dev libccd-dev libsndfile1-dev libgtest-dev libgmock-dev libbenchmark-dev clang-format)
 
