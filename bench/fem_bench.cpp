@@ -38,7 +38,7 @@ std::optional<std::filesystem::path> tongue_dir() {
   return std::nullopt;
 }
 
-enum class Tissue { kCorotated, kMooneyRivlin };
+enum class Tissue { kCorotated, kMooneyRivlin, kCorotatedElement };
 
 constexpr double kDorsumLoad = 0.2;  // total downward load on the dorsum [N]
 
@@ -57,6 +57,9 @@ std::unique_ptr<FemModel> make_tongue(Tissue tissue, std::string* why) {
   auto model = std::make_unique<FemModel>(mesh, 1040.0);
   if (tissue == Tissue::kCorotated) {
     model->add_material_layer(std::make_shared<CorotatedLinearMaterial>(6912.0, 0.49));
+  } else if (tissue == Tissue::kCorotatedElement) {
+    const int layer = model->add_material_layer(std::make_shared<CorotatedLinearMaterial>(6912.0, 0.49));
+    model->set_layer_formulation(layer, ElementFormulation::kCorotatedElement);
   } else {
     model->add_material_layer(
         std::make_shared<MooneyRivlinMaterial>(MooneyRivlinMaterial::buchaillard_tongue(100.0)));
@@ -156,6 +159,14 @@ void BM_TongueMooneyRivlinFullNewtonFactorReuse(benchmark::State& state) {
   simulate(state, Tissue::kMooneyRivlin, NewtonMode::kFullNewton, 20);
 }
 
+// Corotated linear with the element formulation (one rotation and a precomputed K₀ per element).
+void BM_TongueCorotatedElementLinearized(benchmark::State& state) {
+  simulate(state, Tissue::kCorotatedElement, NewtonMode::kLinearized);
+}
+void BM_TongueCorotatedElementLinearizedFactorReuse(benchmark::State& state) {
+  simulate(state, Tissue::kCorotatedElement, NewtonMode::kLinearized, 20);
+}
+
 // One assembly of forces and tangent at a deformed state (the 1 s Mooney-Rivlin sag).
 void BM_TongueAssembly(benchmark::State& state) {
   std::string why;
@@ -174,7 +185,8 @@ void BM_TongueAssembly(benchmark::State& state) {
     model->elastic_forces(model->positions(), f, &K);
     benchmark::DoNotOptimize(K.valuePtr());
   }
-  state.SetLabel(state.range(0) == 0 ? "corotated" : "mooney-rivlin");
+  const char* labels[] = {"corotated", "mooney-rivlin", "corotated-element"};
+  state.SetLabel(labels[state.range(0)]);
 }
 
 // One numeric CHOLMOD factorisation of the backward Euler step matrix M/h² + D/h + K (symbolic analysis
@@ -216,7 +228,9 @@ BENCHMARK(BM_TongueMooneyRivlinFullNewton)->Unit(benchmark::kMillisecond)->Itera
 BENCHMARK(BM_TongueCorotatedLinearizedFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueMooneyRivlinLinearizedFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueMooneyRivlinFullNewtonFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_TongueAssembly)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TongueCorotatedElementLinearized)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TongueCorotatedElementLinearizedFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TongueAssembly)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TongueFactorization)->Unit(benchmark::kMillisecond);
 
 }  // namespace

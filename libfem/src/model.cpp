@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "glossa/fem/element.hpp"
+#include "glossa/fem/materials.hpp"
 
 #ifdef _OPENMP
 #define GLOSSA_OMP_PARALLEL_FOR _Pragma("omp parallel for schedule(static)")
@@ -29,7 +30,44 @@ std::string describe_inversion(int element, int point, double det_f) {
   s << "element " << element << " inverted: det F = " << det_f << " at integration point " << point;
   return s.str();
 }
+
+// Rotation of the polar decomposition F = R S (det R = +1). For det F > 0 by Higham's Newton iteration
+// X ← ½(γX + γ⁻¹X⁻ᵀ) with determinant scaling γ = |det X|^(−1/3): quadratic convergence, a handful of
+// 3×3 inverses, several times cheaper than an SVD. For det F ≤ 0 (a degenerate element average) the SVD
+// with the reflection on the smallest singular value keeps R a rotation.
+Eigen::Matrix3d polar_rotation(const Eigen::Matrix3d& F) {
+  const double det = F.determinant();
+  if (det > 0.0 && std::isfinite(det)) {
+    Eigen::Matrix3d X = F;
+    bool scale = true;
+    for (int it = 0; it < 40; ++it) {
+      const Eigen::Matrix3d XinvT = X.inverse().transpose();
+      const double g = scale ? std::cbrt(1.0 / std::abs(X.determinant())) : 1.0;
+      const Eigen::Matrix3d next = 0.5 * (g * X + XinvT / g);
+      const double change = (next - X).cwiseAbs().maxCoeff();
+      X = next;
+      if (!scale) break;                 // one unscaled step after convergence polishes to round-off
+      if (change < 1e-9) scale = false;  // next error ~ change² ≈ 1e-18
+    }
+    return X;
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d U = svd.matrixU();
+  const Eigen::Matrix3d V = svd.matrixV();
+  if (U.determinant() * V.determinant() < 0.0) U.col(2) *= -1.0;
+  return U * V.transpose();
+}
 }  // namespace
+
+std::string to_string(ElementFormulation formulation) {
+  switch (formulation) {
+    case ElementFormulation::kPointwise:
+      return "pointwise";
+    case ElementFormulation::kCorotatedElement:
+      return "corotated-element";
+  }
+  return "unknown";
+}
 
 std::string to_string(VolumeIntegration integration) {
   switch (integration) {
@@ -66,7 +104,12 @@ struct FemModel::ElementKinematics {
   std::array<Matrix38, kMaxPoints> grad;  // dN_a/dX per point, column a (zero-padded)
   std::array<std::array<double, kMaxNodes>, kMaxPoints> shape{};
   std::array<double, kMaxPoints> weight{};  // det(dX/dξ) · parent weight
+  Matrix38 grad_mean = Matrix38::Zero();    // (1/V) Σ_q w_q ∇N_a: F̄ = I + Σ u_a grad_meanᵀ
   double volume = 0.0;
+};
+
+struct FemModel::RestStiffness {
+  Matrix24 k0 = Matrix24::Zero();  // small-strain stiffness at the rest configuration [N/m]
 };
 
 struct FemModel::Workspace {
@@ -159,6 +202,7 @@ FemModel::FemModel(VolumeMesh mesh, double density) : mesh_(std::move(mesh)), de
       k.weight[q] = det * rule[q].weight;
       k.volume += k.weight[q];
     }
+    for (int q = 0; q < k.nq; ++q) k.grad_mean += (k.weight[q] / k.volume) * k.grad[q];
   }
   stiffening_.assign(m, 1.0);
   f_ext_ = Eigen::Matrix3Xd::Zero(3, n);
@@ -210,7 +254,12 @@ int FemModel::add_material_layer(std::shared_ptr<const Material> material, std::
                                 " material points for " + std::to_string(elements.size()) + " elements");
   }
   if (name.empty()) name = material->name() + "#" + std::to_string(layers_.size());
-  layers_.push_back({std::move(material), std::move(elements), std::move(points), std::move(name)});
+  Layer layer;
+  layer.material = std::move(material);
+  layer.elements = std::move(elements);
+  layer.points = std::move(points);
+  layer.name = std::move(name);
+  layers_.push_back(std::move(layer));
   layer_index_dirty_ = true;
   return static_cast<int>(layers_.size()) - 1;
 }
@@ -233,6 +282,58 @@ void FemModel::set_element_stiffening(int element, double scale) {
 }
 
 double FemModel::element_stiffening(int element) const { return stiffening_.at(element); }
+
+void FemModel::set_layer_formulation(int layer, ElementFormulation formulation) {
+  if (layer < 0 || layer >= layer_count()) {
+    throw std::out_of_range("FemModel::set_layer_formulation: layer " + std::to_string(layer) +
+                            " out of range");
+  }
+  Layer& L = layers_[layer];
+  if (formulation == ElementFormulation::kPointwise) {
+    L.formulation = formulation;
+    L.rest_stiffness.clear();
+    return;
+  }
+  const auto* corotated = dynamic_cast<const CorotatedLinearMaterial*>(L.material.get());
+  if (corotated == nullptr) {
+    throw std::invalid_argument("FemModel::set_layer_formulation: layer " + std::to_string(layer) + " (" +
+                                L.name + ") has material '" + L.material->name() +
+                                "'; corotated-element needs a CorotatedLinearMaterial");
+  }
+  const double mu = corotated->lame().mu;
+  const double lambda = corotated->lame().lambda;
+  L.rest_stiffness.resize(L.elements.size());
+  for (std::size_t i = 0; i < L.elements.size(); ++i) {
+    const ElementKinematics& k = kin_[L.elements[i]];
+    Matrix24& K0 = L.rest_stiffness[i].k0;
+    K0.setZero();
+    // K_ab = Σ_q w_q (μ (∇N_a·∇N_b) I + μ ∇N_b ∇N_aᵀ + λ ∇N_a ∇N_bᵀ): the linear-elastic tangent.
+    for (int q = 0; q < k.nq; ++q) {
+      const Matrix38& g = k.grad[q];
+      const double w = k.weight[q];
+      for (int b = 0; b < k.n; ++b) {
+        for (int a = 0; a < k.n; ++a) {
+          Eigen::Matrix3d block =
+              mu * g.col(b) * g.col(a).transpose() + lambda * g.col(a) * g.col(b).transpose();
+          block.diagonal().array() += mu * g.col(a).dot(g.col(b));
+          K0.block<3, 3>(3 * a, 3 * b) += w * block;
+        }
+      }
+    }
+  }
+  L.formulation = formulation;
+}
+
+ElementFormulation FemModel::layer_formulation(int layer) const { return layers_.at(layer).formulation; }
+
+Eigen::Matrix3d FemModel::element_rotation(int element, const Eigen::Matrix3Xd& x) const {
+  const ElementKinematics& k = kin_.at(element);
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  for (int a = 0; a < k.n; ++a) {
+    F += (x.col(k.nodes[a]) - mesh_.nodes.col(k.nodes[a])) * k.grad_mean.col(a).transpose();
+  }
+  return polar_rotation(F);
+}
 
 void FemModel::rebuild_layer_index() {
   const int m = mesh_.element_count();
@@ -509,7 +610,7 @@ void add_dilatation_geometric_blocks(const std::array<Matrix38, kMaxPoints>& c,
   for (int q = 0; q < nq; ++q) {
     Z.col(q).head(3 * n) = std::sqrt(w[q]) * Eigen::Map<const Vector24>(c[q].data()).head(3 * n);
   }
-  const Matrix24 W = Z * Z.transpose();
+  const Matrix24 W = Z.lazyProduct(Z.transpose());
   for (int b = 0; b < n; ++b) {
     for (int a = 0; a < n; ++a) {
       K.block<3, 3>(3 * a, 3 * b) +=
@@ -546,10 +647,14 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       w.bad_det[e] = 1.0;
       const int begin = elem_layer_begin_[e];
       const int end = elem_layer_begin_[e + 1];
-      bool any = false;
-      for (int s = begin; s < end; ++s)
-        any = any || only_layer < 0 || elem_layer_entries_[2 * s] == only_layer;
-      if (!any) continue;
+      bool any_point = false;    // some layer evaluates its material per integration point
+      bool any_element = false;  // some layer is corotated per element
+      for (int s = begin; s < end; ++s) {
+        const int l = elem_layer_entries_[2 * s];
+        if (only_layer >= 0 && l != only_layer) continue;
+        (layers_[l].formulation == ElementFormulation::kPointwise ? any_point : any_element) = true;
+      }
+      if (!any_point && !any_element) continue;
 
       // F = I + Σ u_a ∇N_aᵀ from displacements, not positions: avoids the cancellation of x ∇N ≈ I that
       // would put a round-off floor of ε |x| / h_e on the strains of small, stiff or far-off meshes.
@@ -577,6 +682,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
           }
           continue;
         }
+        if (!any_point) continue;  // det F still checked at every point for the element formulation
         const Eigen::Matrix3d FinvT = F.inverse().transpose();
         P.setZero();
         if (tangent) C.setZero();
@@ -591,6 +697,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
           const int l = elem_layer_entries_[2 * s];
           if (only_layer >= 0 && l != only_layer) continue;
           const Layer& layer = layers_[l];
+          if (layer.formulation != ElementFormulation::kPointwise) continue;
           MaterialPoint mp = layer.points[elem_layer_entries_[2 * s + 1]];
           mp.stiffening *= stiffening_[e];
           layer.material->evaluate(F, mp, tangent, resp);
@@ -630,7 +737,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         }
       }
       if (w.bad_point[e] >= 0) continue;
-      if (tangent) {
+      if (tangent && any_point) {
         for (int b = 0; b < k.n; ++b) {
           ke.block<3, 3>(3 * b, 3 * b) += kdev.block<3, 3>(3 * b, 3 * b);
           for (int a = 0; a < b; ++a) {
@@ -661,6 +768,62 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
             const Eigen::Map<const Vector24> dvv(dv.data());
             const int nn = 3 * k.n;
             ke.topLeftCorner(nn, nn) += (kk / k.volume) * dvv.head(nn) * dvv.head(nn).transpose();
+          }
+        }
+      }
+      if (any_element) {
+        // Stiffness warping: f = R K₀ u', u' = Rᵀ(x − x_c) − (X − X_c), K = R K₀ Rᵀ. Centroid-relative
+        // coordinates (K₀ annihilates translations) and displacements keep round-off small.
+        const Eigen::Matrix3d R = polar_rotation(Eigen::Matrix3d::Identity() +
+                                                 ue.leftCols(k.n) * k.grad_mean.leftCols(k.n).transpose());
+        const Eigen::Matrix3d Rt = R.transpose();
+        Eigen::Vector3d Xc = Eigen::Vector3d::Zero();
+        Eigen::Vector3d uc = Eigen::Vector3d::Zero();
+        for (int a = 0; a < k.n; ++a) {
+          Xc += mesh_.nodes.col(k.nodes[a]);
+          uc += ue.col(a);
+        }
+        Xc /= k.n;
+        uc /= k.n;
+        Vector24 up = Vector24::Zero();
+        for (int a = 0; a < k.n; ++a) {
+          up.segment<3>(3 * a) =
+              (Rt - Eigen::Matrix3d::Identity()) * (mesh_.nodes.col(k.nodes[a]) - Xc) + Rt * (ue.col(a) - uc);
+        }
+        // Several corotated layers on one element share R: sum their scaled K₀ once.
+        const Matrix24* K0 = nullptr;
+        double scale = 0.0;
+        int count = 0;
+        Matrix24 sum;
+        for (int s = begin; s < end; ++s) {
+          const int l = elem_layer_entries_[2 * s];
+          if ((only_layer >= 0 && l != only_layer) ||
+              layers_[l].formulation == ElementFormulation::kPointwise)
+            continue;
+          const int idx = elem_layer_entries_[2 * s + 1];
+          const double sl = layers_[l].points[idx].stiffening * stiffening_[e];
+          const Matrix24& Kl = layers_[l].rest_stiffness[idx].k0;
+          if (count == 0) {
+            K0 = &Kl;
+            scale = sl;
+          } else {
+            if (count == 1) sum = scale * *K0;
+            sum += sl * Kl;
+            K0 = &sum;
+            scale = 1.0;
+          }
+          ++count;
+        }
+        const Vector24 g = scale * (*K0 * up);
+        energy += 0.5 * up.dot(g);
+        for (int a = 0; a < k.n; ++a) fe.col(a) += R * g.segment<3>(3 * a);
+        if (tangent) {
+          Matrix24 t;  // K₀ blockdiag(Rᵀ)
+          for (int b = 0; b < k.n; ++b) t.middleCols<3>(3 * b) = K0->middleCols<3>(3 * b).lazyProduct(Rt);
+          const Eigen::Matrix3d sR = scale * R;
+          for (int a = 0; a < k.n; ++a) {
+            ke.middleRows<3>(3 * a).leftCols(3 * k.n) +=
+                sR.lazyProduct(t.middleRows<3>(3 * a).leftCols(3 * k.n));
           }
         }
       }
@@ -803,6 +966,17 @@ Eigen::Matrix3d FemModel::cauchy_stress(int element, int q, const Eigen::Matrix3
       if (elems[i] != element) continue;
       MaterialPoint mp = layers_[l].points[i];
       mp.stiffening *= stiffening_[element];
+      if (layers_[l].formulation == ElementFormulation::kCorotatedElement) {
+        // P = R σ₀(sym(RᵀF) − I): the stress whose divergence is the element force R K₀ u'.
+        const auto& lame = static_cast<const CorotatedLinearMaterial&>(*layers_[l].material).lame();
+        const Eigen::Matrix3d R = element_rotation(element, x);
+        const Eigen::Matrix3d RtF = R.transpose() * F;
+        const Eigen::Matrix3d eps = 0.5 * (RtF + RtF.transpose()) - Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d s0 =
+            2.0 * lame.mu * eps + lame.lambda * eps.trace() * Eigen::Matrix3d::Identity();
+        sigma += mp.stiffening * R * s0 * F.transpose() / J;
+        continue;
+      }
       layers_[l].material->evaluate(F, mp, false, resp);
       sigma += resp.stress * F.transpose() / J;
       if (const VolumetricLaw* law = layers_[l].material->volumetric()) {

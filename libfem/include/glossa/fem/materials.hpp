@@ -73,6 +73,9 @@ class CorotatedLinearMaterial final : public Material {
 
   /// The tangent mode chosen at construction.
   Tangent tangent_mode() const { return tangent_; }
+  /// The Lamé parameters (μ, λ) [Pa] of the small-strain law; FemModel builds the rest stiffness of
+  /// ElementFormulation::kCorotatedElement from them.
+  const LameParameters& lame() const { return lame_; }
 
  private:
   LameParameters lame_;

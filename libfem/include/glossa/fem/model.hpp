@@ -40,6 +40,27 @@ enum class MassForm {
 /// Name of a MassForm value.
 std::string to_string(MassForm form);
 
+/// How the elements of a material layer turn positions into forces and stiffness.
+enum class ElementFormulation {
+  /// The layer's Material at every integration point (F, P(F), dP/dF per Gauss point). Default.
+  kPointwise,
+  /// Element-level corotated linear elasticity (stiffness warping, Müller & Gross 2004, seed 000): one
+  /// rotation R per element, the rotation of the polar decomposition of the volume-averaged deformation
+  /// gradient F̄ = (1/V) ∫ F dV, and the rest stiffness K₀ (small-strain linear elasticity with the
+  /// material's Lamé parameters, 2×2×2 Gauss on hex8) computed once per element:
+  ///   f_e = −R K₀ (Rᵀ x − X),  E_e = ½ (Rᵀ x − X)ᵀ K₀ (Rᵀ x − X),  K_e = R K₀ Rᵀ.
+  /// K_e is the warped-stiffness tangent: it ignores ∂R/∂x, so it equals −∂f/∂x exactly at rigid
+  /// configurations (x = Q X + t) and differs from it by O(strain) otherwise (symmetric positive
+  /// semi-definite always). f is rotation invariant and reproduces linear elasticity for small strain,
+  /// exactly for any symmetric F (R = I). Only for layers of CorotatedLinearMaterial, whose
+  /// per-point variant it approximates to first order in the strain at a fraction of the cost (no SVD
+  /// and no material tangent per Gauss point). Activation and fibre do not enter; stiffening does.
+  kCorotatedElement,
+};
+
+/// Name of an ElementFormulation value.
+std::string to_string(ElementFormulation formulation);
+
 /// What happens to a node during a step.
 enum class NodeConstraint {
   kFree,        ///< integrated
@@ -146,6 +167,16 @@ class FemModel {
   /// MaterialPoint::stiffening (default 1). Throws std::out_of_range on a bad index, std::invalid_argument
   /// on a non-positive scale.
   void set_element_stiffening(int element, double scale);
+  /// Chooses how layer `layer` is evaluated (default kPointwise). kCorotatedElement requires the layer's
+  /// material to be a CorotatedLinearMaterial (throws std::invalid_argument naming the layer otherwise)
+  /// and computes the rest stiffness K₀ of each of its elements here, once. Throws std::out_of_range on
+  /// a bad layer index.
+  void set_layer_formulation(int layer, ElementFormulation formulation);
+  /// The formulation of layer `layer`.
+  ElementFormulation layer_formulation(int layer) const;
+  /// Rotation R used by ElementFormulation::kCorotatedElement for element e at positions x (3 × n): the
+  /// rotation of the polar decomposition F̄ = R S of the volume-averaged deformation gradient.
+  Eigen::Matrix3d element_rotation(int element, const Eigen::Matrix3Xd& x) const;
   /// The current stiffening scale of element e.
   double element_stiffening(int element) const;
   /// How split materials integrate their volumetric law (default kMeanDilatation). Tet4 elements
@@ -247,11 +278,14 @@ class FemModel {
   struct ElementKinematics;
 
  private:
+  struct RestStiffness;  // K₀ of one element (kCorotatedElement)
   struct Layer {
     std::shared_ptr<const Material> material;
     std::vector<int> elements;
     std::vector<MaterialPoint> points;
     std::string name;
+    ElementFormulation formulation = ElementFormulation::kPointwise;
+    std::vector<RestStiffness> rest_stiffness;  // one per element of the layer (kCorotatedElement)
   };
   struct Frame {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
