@@ -3,9 +3,10 @@
 // Every iteration is one time step of a precomputed motion (the tongue rises by up to 6 mm and bulges by
 // up to 2 mm under the palate, over a cycle of 32 steps, or of 128 steps for a motion at the speed of a
 // 1 ms FEM step), so times are per step. Compared in the same run: our tree refit vs a rebuild and FCL's
-// own top-down / bottom-up refit; our tree query (full and temporally coherent) vs brute force vs plain
-// fcl::collide with all contacts; full detection, and detection + projection response, each with and
-// without temporal coherence, against the palate, the palate + jaw, and the palate + jaw with the tongue
+// own top-down / bottom-up refit; our tree query (full, coherent candidates, tracked front) vs brute force
+// vs plain fcl::collide with all contacts; full detection, and detection + projection response, each
+// without temporal coherence, with the candidate pairs (CoherentCollider) and with the tracked front
+// (FrontCollider, the default), against the palate, the palate + jaw, and the palate + jaw with the tongue
 // vertices that follow the jaw ignored by it.
 //
 // The jaw-attached vertices: jawAttachments.txt lists FEM nodes (0-based) of tongue.node; tongue.obj is
@@ -122,10 +123,15 @@ const char* bodies_name(int bodies) {
   return bodies == 0 ? "palate" : (bodies == 1 ? "palate+jaw" : "palate+jaw, attached ignored");
 }
 
-// margin_um = 0: temporal coherence off (full tree query at every detection).
+// The coherence argument of the detection benchmarks.
+constexpr int kFullQuery = 0;  // temporal coherence off (full tree query at every detection)
+constexpr int kFront = -1;     // FrontCollider (the default); > 0: CoherentCollider with this margin [µm]
+
 glossa::contact::ContactDetector make_detector(int bodies, int margin_um) {
   glossa::contact::ContactDetectorOptions options;
-  options.temporal_coherence = margin_um > 0;
+  options.temporal_coherence = margin_um != kFullQuery;
+  options.coherence_method = margin_um == kFront ? glossa::contact::CoherenceMethod::kFront
+                                                 : glossa::contact::CoherenceMethod::kCandidates;
   if (margin_um > 0) options.coherence.margin = 1e-6 * margin_um;
   glossa::contact::ContactDetector detector(g_scene->tongue.vertices, g_scene->tongue.faces, options);
   detector.add_rigid_body(g_scene->palate.vertices, g_scene->palate.faces, "palate");
@@ -143,14 +149,15 @@ const std::vector<Eigen::Matrix3Xd>& motion(int which) {
 std::string detection_label(const benchmark::State& state) {
   const int margin_um = static_cast<int>(state.range(1));
   std::string label = bodies_name(static_cast<int>(state.range(0)));
-  label += margin_um > 0 ? ", coherent " + std::to_string(margin_um) + " um" : ", full query";
+  label += margin_um > 0 ? ", coherent " + std::to_string(margin_um) + " um"
+                         : (margin_um == kFront ? ", front" : ", full query");
   label += state.range(2) == 0 ? ", 32-step cycle" : ", 128-step cycle";
   return label;
 }
 
 void coherence_counters(benchmark::State& state, const glossa::contact::ContactDetector& detector) {
   if (!detector.options().temporal_coherence) return;
-  double full = 0, direct = 0, faces = 0, candidates = 0, queries = 0;
+  double full = 0, direct = 0, faces = 0, candidates = 0, queries = 0, retested = 0, front = 0;
   for (int b = 0; b < detector.num_bodies(); ++b) {
     const auto& st = detector.coherence_statistics(b);
     full += static_cast<double>(st.full_queries);
@@ -158,11 +165,19 @@ void coherence_counters(benchmark::State& state, const glossa::contact::ContactD
     faces += static_cast<double>(st.requeried_faces);
     candidates += st.candidates;
     queries += static_cast<double>(st.queries);
+    retested += static_cast<double>(st.retested_pairs);
+    front += st.front_pairs;
   }
   state.counters["full_query_share"] = full / queries;
-  state.counters["direct_query_share"] = direct / queries;
-  state.counters["requeried_faces_per_query"] = faces / queries;
   state.counters["candidates_last"] = candidates;
+  if (detector.options().coherence_method == glossa::contact::CoherenceMethod::kFront) {
+    // per query of one body
+    state.counters["retested_pairs_per_query"] = retested / queries;
+    state.counters["front_pairs_last"] = front;
+  } else {
+    state.counters["direct_query_share"] = direct / queries;
+    state.counters["requeried_faces_per_query"] = faces / queries;
+  }
 }
 
 const TriangleMesh& rigid(int which) { return which == 0 ? g_scene->palate : g_scene->jaw; }
@@ -256,6 +271,32 @@ void BM_CollideCoherent(benchmark::State& state) {
 }
 BENCHMARK(BM_CollideCoherent)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
+// The same pairs from the tracked front of the tree descent (FrontCollider, the detector's default).
+void BM_CollideFront(benchmark::State& state) {
+  const TriangleMesh& r = rigid(static_cast<int>(state.range(0)));
+  glossa::contact::MeshBvh tongue(g_scene->tongue.vertices, g_scene->tongue.faces);
+  const glossa::contact::MeshBvh body(r.vertices, r.faces);
+  glossa::contact::FrontCollider collider;
+  glossa::contact::CollisionResult result;
+  int k = 0;
+  double pairs = 0, boxes = 0, triangles = 0;
+  for (auto _ : state) {
+    tongue.set_vertices(g_scene->frames[k++ % kFrames]);
+    collider.collide(tongue, body, Eigen::Isometry3d::Identity(), result);
+    pairs += static_cast<double>(result.pairs.size());
+    boxes += result.box_tests;
+    triangles += result.triangle_tests;
+  }
+  const auto& st = collider.statistics();
+  state.counters["pairs"] = benchmark::Counter(pairs, benchmark::Counter::kAvgIterations);
+  state.counters["box_tests"] = benchmark::Counter(boxes, benchmark::Counter::kAvgIterations);
+  state.counters["triangle_tests"] = benchmark::Counter(triangles, benchmark::Counter::kAvgIterations);
+  state.counters["front_pairs_last"] = st.front_pairs;
+  state.counters["full_query_share"] = static_cast<double>(st.full_queries) / static_cast<double>(st.queries);
+  state.SetLabel(rigid_name(static_cast<int>(state.range(0))));
+}
+BENCHMARK(BM_CollideFront)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 void BM_CollideBruteForce(benchmark::State& state) {
   const TriangleMesh& r = rigid(static_cast<int>(state.range(0)));
   glossa::contact::CollisionResult result;
@@ -321,14 +362,14 @@ void BM_Detect(benchmark::State& state) {
   coherence_counters(state, detector);
   state.SetLabel(detection_label(state));
 }
-// Args: bodies (0 palate, 1 + jaw, 2 + jaw ignoring attached vertices), coherence margin [µm] (0 = off),
-// motion (0 = 32-step cycle, 1 = 128-step cycle).
+// Args: bodies (0 palate, 1 + jaw, 2 + jaw ignoring attached vertices), coherence (0 = off, -1 = front
+// tracking, > 0 = candidate margin [µm]), motion (0 = 32-step cycle, 1 = 128-step cycle).
 BENCHMARK(BM_Detect)
-    ->ArgsProduct({{0, 1, 2}, {0, 500}, {0}})
+    ->ArgsProduct({{0, 1, 2}, {0, 500, kFront}, {0}})
     ->Args({1, 250, 0})
     ->Args({1, 1000, 0})
     ->Args({1, 2000, 0})
-    ->ArgsProduct({{0, 1, 2}, {0, 500}, {1}})
+    ->ArgsProduct({{0, 1, 2}, {0, 500, kFront}, {1}})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_DetectAndProject(benchmark::State& state) {
@@ -358,7 +399,9 @@ void BM_DetectAndProject(benchmark::State& state) {
   coherence_counters(state, detector);
   state.SetLabel(detection_label(state));
 }
-BENCHMARK(BM_DetectAndProject)->ArgsProduct({{0, 1, 2}, {0, 500}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectAndProject)
+    ->ArgsProduct({{0, 1, 2}, {0, 500, kFront}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 // The cheapest per-step response: one detection and one projection round, no re-check (the next step's
 // detection catches what is left).
@@ -384,7 +427,9 @@ void BM_DetectAndProjectOnce(benchmark::State& state) {
   coherence_counters(state, detector);
   state.SetLabel(detection_label(state));
 }
-BENCHMARK(BM_DetectAndProjectOnce)->ArgsProduct({{0, 1, 2}, {0, 500}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DetectAndProjectOnce)
+    ->ArgsProduct({{0, 1, 2}, {0, 500, kFront}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

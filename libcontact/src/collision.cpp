@@ -92,6 +92,49 @@ inline bool nodes_disjoint(const MeshBvh::Node& x, const MeshBvh::Node& y, bool 
                         y.box.extent);
 }
 
+// A lower bound on the distance between two oriented boxes (as in boxes_disjoint) when the separating-axis
+// test separates them (> 0), or a value <= 0 when it does not. The six face axes are all evaluated and
+// the largest gap is taken (they are unit axes, so each gap bounds the distance); only when none
+// separates are the nine edge-edge axes tried, in order, and the first gap that separates is returned.
+// An edge-edge axis a_i x b_j has length sqrt(1 - R_ij^2) <= 1, so its unnormalised gap is at most the
+// gap along the unit axis, hence also a lower bound. kAxisSlack only enlarges the projected radii.
+double box_gap(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, const Eigen::Vector3d& a,
+               const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d T = x_axis.transpose() * (y_centre - x_centre);
+  const Eigen::Matrix3d R = x_axis.transpose() * y_axis;
+  const Eigen::Matrix3d Rf = R.cwiseAbs().array() + kAxisSlack;
+  const Eigen::Vector3d gap_x = T.cwiseAbs() - (a + Rf * b);
+  const Eigen::Vector3d gap_y = (R.transpose() * T).cwiseAbs() - (Rf.transpose() * a + b);
+  const double gap = std::max(gap_x.maxCoeff(), gap_y.maxCoeff());
+  if (gap > 0.0) return gap;
+  for (int i = 0; i < 3; ++i) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    for (int j = 0; j < 3; ++j) {
+      const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+      const double g = std::abs(T[i2] * R(i1, j) - T[i1] * R(i2, j)) -
+                       (a[i1] * Rf(i2, j) + a[i2] * Rf(i1, j) + b[j1] * Rf(i, j2) + b[j2] * Rf(i, j1));
+      if (g > 0.0) return g;
+    }
+  }
+  return gap;
+}
+
+// The separation of node x of a tree in the world frame and node y of a tree placed by R, t (skipped when
+// `identity`): the bounding-sphere gap when the spheres are apart, otherwise box_gap. > 0: a lower bound
+// on the distance between their contents; <= 0: the boxes overlap.
+inline double node_gap(const MeshBvh::Node& x, const MeshBvh::Node& y, bool identity,
+                       const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  const Eigen::Vector3d y_centre = identity ? Eigen::Vector3d(y.box.To) : Eigen::Vector3d(R * y.box.To + t);
+  const double reach = x.radius + y.radius;
+  const double d2 = (y_centre - x.box.To).squaredNorm();
+  if (d2 > reach * reach) {
+    const double gap = std::sqrt(d2) - reach;
+    if (gap > 0.0) return gap;
+  }
+  return identity ? box_gap(x.box.axis, x.box.To, x.box.extent, y.box.axis, y_centre, y.box.extent)
+                  : box_gap(x.box.axis, x.box.To, x.box.extent, R * y.box.axis, y_centre, y.box.extent);
+}
+
 // The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
 // that collide() and CoherentCollider decide every pair by exactly the same arithmetic.
 bool faces_intersect(const MeshBvh& a, const MeshBvh& b, bool identity, const Eigen::Matrix3d& R,
@@ -355,21 +398,39 @@ void CoherentCollider::direct_query(MeshBvh& a, const MeshBvh& b, const Eigen::I
   direct_reference_ = true;
 }
 
-void CoherentCollider::update_ignored_nodes(const MeshBvh& a) {
-  // Subtrees of a whose faces are all ignored are skipped whole (the attached part of a tongue lies in
-  // the jaw, where the descent would otherwise spend most of its box tests). Counted from the leaf
-  // order each time, since a rebuild() of a may have changed its tree.
+namespace {
+
+// Marks the nodes of `a` whose faces are all ignored, so that traversals skip those subtrees whole (the
+// attached part of a tongue lies in the jaw, where a descent would otherwise spend most of its box
+// tests). Counted from the leaf order each time, since a rebuild() of a may have changed its tree.
+void mark_ignored_nodes(const MeshBvh& a, const std::vector<char>& ignored, std::vector<int>& prefix,
+                        std::vector<char>& all_ignored) {
   const int num_nodes = a.num_nodes();
-  all_ignored_.resize(num_nodes);
-  ignored_prefix_.resize(a.num_faces() + 1);
-  ignored_prefix_[0] = 0;
-  for (int k = 0; k < a.num_faces(); ++k)
-    ignored_prefix_[k + 1] = ignored_prefix_[k] + ignored_[a.leaf_order()[k]];
+  all_ignored.resize(num_nodes);
+  prefix.resize(a.num_faces() + 1);
+  prefix[0] = 0;
+  for (int k = 0; k < a.num_faces(); ++k) prefix[k + 1] = prefix[k] + ignored[a.leaf_order()[k]];
   for (int i = 0; i < num_nodes; ++i) {
     const MeshBvh::Node& node = a.node(i);
-    all_ignored_[i] = ignored_prefix_[node.first_face + node.num_faces] - ignored_prefix_[node.first_face] ==
-                      node.num_faces;
+    all_ignored[i] = prefix[node.first_face + node.num_faces] - prefix[node.first_face] == node.num_faces;
   }
+}
+
+// Builds the per-face ignore flags from the ids given, checking them against a's face count.
+void flag_ignored_faces(const std::vector<int>& list, int m, const char* where, std::vector<char>& ignored) {
+  ignored.assign(m, 0);
+  for (const int f : list) {
+    if (f >= m)
+      throw std::out_of_range(std::string(where) + ": ignored face " + std::to_string(f) +
+                              " is not a face of the deforming mesh (" + std::to_string(m) + " faces)");
+    ignored[f] = 1;
+  }
+}
+
+}  // namespace
+
+void CoherentCollider::update_ignored_nodes(const MeshBvh& a) {
+  mark_ignored_nodes(a, ignored_, ignored_prefix_, all_ignored_);
 }
 
 void CoherentCollider::face_query(int face, const MeshBvh& b, CollisionResult& result) {
@@ -436,15 +497,8 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
     stale_.reserve(m);
     ignored_.clear();
   }
-  if (static_cast<int>(ignored_.size()) != m) {
-    ignored_.assign(m, 0);
-    for (const int f : ignored_list_) {
-      if (f >= m)
-        throw std::out_of_range("CoherentCollider::collide: ignored face " + std::to_string(f) +
-                                " is not a face of the deforming mesh (" + std::to_string(m) + " faces)");
-      ignored_[f] = 1;
-    }
-  }
+  if (static_cast<int>(ignored_.size()) != m)
+    flag_ignored_faces(ignored_list_, m, "CoherentCollider::collide", ignored_);
   ++statistics_.queries;
 
   // The deforming vertices in b's frame: displacements there are the motion relative to b.
@@ -523,6 +577,186 @@ void CoherentCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isomet
   previous_pose_ = pose_b;
   has_previous_ = true;
   statistics_.candidates = candidates;
+}
+
+bool FrontColliderOptions::is_valid(std::string* why) const {
+  if (!(regrow_factor >= 1.0) || !std::isfinite(regrow_factor)) {
+    if (why != nullptr) *why = "FrontColliderOptions::regrow_factor must be finite and >= 1";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+// A separated front pair is kept untested while its node of a has moved by less than its gap minus this
+// fraction of the gap plus the two bounding radii: far above the rounding of the gap (about 1e-16
+// relative to the boxes) and of the motion clocks, and above the distance up to which the triangle test
+// counts nearly touching triangles as touching (1e-12 relative), at every scale.
+constexpr double kGapSafety = 1e-9;
+// The front starts afresh when the root's clock exceeds this many root radii: the clocks and budgets
+// only grow, and their rounding grows with them.
+constexpr double kClockLimit = 1e3;
+// A front smaller than this never counts as grown (regrow_factor applies to larger ones).
+constexpr std::size_t kMinFrontBase = 64;
+}  // namespace
+
+FrontCollider::FrontCollider(const Options& options) : options_(options) {
+  std::string why;
+  if (!options.is_valid(&why)) throw std::invalid_argument("FrontCollider: " + why);
+}
+
+void FrontCollider::reset() {
+  restart_ = true;
+  statistics_ = CoherenceStatistics();
+}
+
+void FrontCollider::set_ignored_faces(const std::vector<int>& faces) {
+  for (const int f : faces)
+    if (f < 0)
+      throw std::out_of_range("FrontCollider::set_ignored_faces: face id " + std::to_string(f) +
+                              " is negative");
+  ignored_list_ = faces;
+  ignored_.clear();  // rebuilt against a's face count at the next query
+  restart_ = true;
+}
+
+void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
+  a_ = &a;
+  b_ = &b;
+  b_version_ = b.version();
+  a_builds_ = a.build_count();
+  b_builds_ = b.build_count();
+  const int num_nodes = a.num_nodes();
+  clock_.assign(num_nodes, 0.0);
+  node_motion_.assign(num_nodes, 0.0);
+  // Breadth-first order reversed: children before their parents.
+  post_order_.clear();
+  post_order_.push_back(0);
+  for (std::size_t k = 0; k < post_order_.size(); ++k) {
+    const int c = a.first_child(post_order_[k]);
+    if (c >= 0) {
+      post_order_.push_back(c);
+      post_order_.push_back(c + 1);
+    }
+  }
+  std::reverse(post_order_.begin(), post_order_.end());
+  vertex_motion_.assign(a.vertices().cols(), 0.0);
+  ignored_.clear();
+  restart_ = true;
+}
+
+void FrontCollider::process(int i, int j) {
+  ++result_->box_tests;
+  qa_->fit_node(i);
+  const MeshBvh::Node& na = qa_->node(i);
+  const MeshBvh::Node& nb = b_->node(j);
+  if (na.face >= 0 ? ignored_[na.face] != 0 : all_ignored_[i] != 0) return;
+  const double gap = node_gap(na, nb, identity_, R_, t_);
+  if (gap > 0.0) {
+    const double usable = gap - kGapSafety * (gap + na.radius + nb.radius);
+    next_.push_back({i, j, clock_[i] + usable, 0});
+    return;
+  }
+  const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
+  if (leaf_a && leaf_b) {
+    ++result_->triangle_tests;
+    const bool hit = faces_intersect(*qa_, *b_, identity_, R_, t_, na.face, nb.face);
+    next_.push_back({i, j, clock_[i], hit ? 2 : 1});
+    if (hit) result_->pairs.push_back({na.face, nb.face});
+    return;
+  }
+  // Split the larger box, as collide() does.
+  if (leaf_b || (!leaf_a && na.box.extent.squaredNorm() >= nb.box.extent.squaredNorm())) {
+    process(na.first_child, j);
+    process(na.first_child + 1, j);
+  } else {
+    process(i, nb.first_child);
+    process(i, nb.first_child + 1);
+  }
+}
+
+void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b,
+                            CollisionResult& result) {
+  result.clear();
+  check_fitted(b, "b");
+  if (&a != a_ || &b != b_ || b.version() != b_version_ || a.build_count() != a_builds_ ||
+      b.build_count() != b_builds_ || static_cast<int>(clock_.size()) != a.num_nodes() ||
+      static_cast<Eigen::Index>(vertex_motion_.size()) != a.vertices().cols())
+    start(a, b);
+  const int m = a.num_faces();
+  if (static_cast<int>(ignored_.size()) != m) {
+    flag_ignored_faces(ignored_list_, m, "FrontCollider::collide", ignored_);
+    restart_ = true;
+  }
+  ++statistics_.queries;
+
+  qa_ = &a;
+  result_ = &result;
+  R_ = pose_b.linear();
+  t_ = pose_b.translation();
+  identity_ = is_identity(pose_b);
+  // The deforming vertices in b's frame: displacements there are the motion relative to b.
+  const Eigen::Matrix3Xd& X = a.vertices();
+  if (local_.cols() != X.cols()) local_.resize(3, X.cols());
+  if (identity_) {
+    local_ = X;
+  } else {
+    const Eigen::Matrix3d Rt = R_.transpose();
+    for (Eigen::Index v = 0; v < X.cols(); ++v) local_.col(v) = Rt * (X.col(v) - t_);
+  }
+  if (!restart_ && clock_[0] > kClockLimit * a.node(0).radius) restart_ = true;
+  if (!restart_ && front_.size() > options_.regrow_factor * std::max(front_base_, kMinFrontBase))
+    restart_ = true;
+
+  next_.clear();
+  if (restart_) {
+    front_.clear();
+    mark_ignored_nodes(a, ignored_, ignored_prefix_, all_ignored_);
+    std::fill(clock_.begin(), clock_.end(), 0.0);
+    process(0, 0);
+    front_base_ = next_.size();
+    ++statistics_.full_queries;
+    restart_ = false;
+  } else {
+    // Motion clocks: the largest displacement under each node in this query, summed over queries.
+    for (Eigen::Index v = 0; v < X.cols(); ++v)
+      vertex_motion_[v] = (local_.col(v) - previous_local_.col(v)).norm();
+    const Eigen::Matrix3Xi& F = a.faces();
+    for (const int i : post_order_) {
+      const MeshBvh::Node& node = a.node(i);
+      double motion;
+      if (node.face >= 0) {
+        motion = std::max({vertex_motion_[F(0, node.face)], vertex_motion_[F(1, node.face)],
+                           vertex_motion_[F(2, node.face)]});
+      } else {
+        motion = std::max(node_motion_[node.first_child], node_motion_[node.first_child + 1]);
+      }
+      node_motion_[i] = motion;
+      clock_[i] += motion;
+    }
+    const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
+    // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
+    // appended after the scan.
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < front_.size(); ++k) {
+      const Entry& e = front_[k];
+      if (e.state == 0 ? clock_[e.i] < e.budget : (same_pose && clock_[e.i] == e.budget)) {
+        if (e.state == 2) result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(e.j)});
+        front_[kept++] = e;
+        continue;
+      }
+      ++statistics_.retested_pairs;
+      process(e.i, e.j);
+    }
+    front_.resize(kept);
+  }
+  front_.insert(front_.end(), next_.begin(), next_.end());
+  local_.swap(previous_local_);
+  previous_pose_ = pose_b;
+  statistics_.candidates = 0;
+  for (const Entry& e : front_) statistics_.candidates += e.state != 0 ? 1 : 0;
+  statistics_.front_pairs = static_cast<int>(front_.size());
+  result_ = nullptr;
 }
 
 void collide_brute_force(const Eigen::Matrix3Xd& Va, const Eigen::Matrix3Xi& Fa, const Eigen::Matrix3Xd& Vb,

@@ -20,6 +20,16 @@ const char* to_string(FeatureKind kind) {
   return "unknown";
 }
 
+const char* to_string(CoherenceMethod method) {
+  switch (method) {
+    case CoherenceMethod::kFront:
+      return "front";
+    case CoherenceMethod::kCandidates:
+      return "candidates";
+  }
+  return "unknown";
+}
+
 void ContactResult::clear() {
   pairs.clear();
   contour.clear();
@@ -41,6 +51,14 @@ bool ContactDetectorOptions::is_valid(std::string* why) const {
     if (why != nullptr) *why = "ContactDetectorOptions::coherence: " + coherence_why;
     return false;
   }
+  if (!front.is_valid(&coherence_why)) {
+    if (why != nullptr) *why = "ContactDetectorOptions::front: " + coherence_why;
+    return false;
+  }
+  if (coherence_method != CoherenceMethod::kFront && coherence_method != CoherenceMethod::kCandidates) {
+    if (why != nullptr) *why = "ContactDetectorOptions::coherence_method is not a CoherenceMethod";
+    return false;
+  }
   return true;
 }
 
@@ -50,14 +68,16 @@ struct ContactDetector::Body {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   Eigen::Matrix3Xd local_normals;  // unit face normals in the body frame
   CoherentCollider collider;
+  FrontCollider front;
   std::vector<char> ignored_vertex;  // per deforming vertex
   std::vector<int> ignored_faces;    // deforming faces around the ignored vertices
   std::vector<int> closest_hint;     // per deforming vertex: rigid face of its last closest point, or −1
   Body(std::string n, const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xi& F, const CoherentColliderOptions& o,
-       int deforming_vertices)
+       const FrontColliderOptions& front_options, int deforming_vertices)
       : name(std::move(n)),
         tree(V, F),
         collider(o),
+        front(front_options),
         ignored_vertex(deforming_vertices, 0),
         closest_hint(deforming_vertices, -1) {
     local_normals.resize(3, F.cols());
@@ -100,8 +120,8 @@ ContactDetector& ContactDetector::operator=(ContactDetector&&) noexcept = defaul
 int ContactDetector::add_rigid_body(const Eigen::Matrix3Xd& V, const Eigen::Matrix3Xi& F,
                                     const std::string& name) {
   validate_triangle_mesh(V, F, "ContactDetector::add_rigid_body(" + name + ")");
-  bodies_.push_back(
-      std::make_unique<Body>(name, V, F, options_.coherence, static_cast<int>(tree_.vertices().cols())));
+  bodies_.push_back(std::make_unique<Body>(name, V, F, options_.coherence, options_.front,
+                                           static_cast<int>(tree_.vertices().cols())));
   return static_cast<int>(bodies_.size()) - 1;
 }
 
@@ -141,7 +161,9 @@ const Eigen::Isometry3d& ContactDetector::body_pose(int body) const {
 
 const CoherenceStatistics& ContactDetector::coherence_statistics(int body) const {
   check_body(body, num_bodies(), "ContactDetector::coherence_statistics");
-  return bodies_[body]->collider.statistics();
+  const Body& b = *bodies_[body];
+  return options_.coherence_method == CoherenceMethod::kFront ? b.front.statistics()
+                                                              : b.collider.statistics();
 }
 
 void ContactDetector::set_ignored_vertices(int body_id, const std::vector<int>& vertices) {
@@ -161,6 +183,7 @@ void ContactDetector::set_ignored_vertices(int body_id, const std::vector<int>& 
     if (body.ignored_vertex[F(0, f)] || body.ignored_vertex[F(1, f)] || body.ignored_vertex[F(2, f)])
       body.ignored_faces.push_back(static_cast<int>(f));
   body.collider.set_ignored_faces(body.ignored_faces);
+  body.front.set_ignored_faces(body.ignored_faces);
 }
 
 int ContactDetector::num_ignored_faces(int body) const {
@@ -335,7 +358,10 @@ void ContactDetector::store_feature(int body_id, int face, int rigid_face, int r
 void ContactDetector::detect_body(int body_id, ContactResult& result) {
   Body& body = *bodies_[body_id];
   if (options_.temporal_coherence) {
-    body.collider.collide(tree_, body.tree.tree(), body.pose, pairs_);
+    if (options_.coherence_method == CoherenceMethod::kFront)
+      body.front.collide(tree_, body.tree.tree(), body.pose, pairs_);
+    else
+      body.collider.collide(tree_, body.tree.tree(), body.pose, pairs_);
   } else {
     tree_.refit();
     collide(tree_, body.tree.tree(), body.pose, CollisionRequest{}, pairs_);

@@ -35,6 +35,7 @@ void MeshBvh::build() {
     throw std::runtime_error("MeshBvh: FCL failed to build the tree");
   }
   model_->computeLocalAABB();
+  ++build_count_;
 
   // FCL keeps the primitive order of each node private; the leaves reveal it: leaf k of the permuted
   // order has first_primitive == k.
@@ -72,6 +73,18 @@ void MeshBvh::build() {
     }
     node_vertex_offsets_[i + 1] = static_cast<int>(node_vertices_.size());
   }
+  // Breadth-first order reversed: children before their parents.
+  bottom_up_.assign(1, 0);
+  for (std::size_t k = 0; k < bottom_up_.size(); ++k) {
+    const int c = nodes_[bottom_up_[k]].first_child;
+    if (c >= 0) {
+      bottom_up_.push_back(c);
+      bottom_up_.push_back(c + 1);
+    }
+  }
+  std::reverse(bottom_up_.begin(), bottom_up_.end());
+  node_changed_.assign(num_bvs, 0);
+  vertex_changed_.assign(n, 0);
   refit_boxes();
 }
 
@@ -79,8 +92,7 @@ void MeshBvh::refit(const Eigen::Matrix3Xd& V) {
   if (V.cols() != V_.cols())
     throw std::invalid_argument("MeshBvh::refit: " + std::to_string(V.cols()) +
                                 " vertices given, the tree has " + std::to_string(V_.cols()));
-  V_ = V;
-  ++version_;
+  set_vertices(V);
   fit();
 }
 
@@ -88,8 +100,24 @@ void MeshBvh::set_vertices(const Eigen::Matrix3Xd& V) {
   if (V.cols() != V_.cols())
     throw std::invalid_argument("MeshBvh::set_vertices: " + std::to_string(V.cols()) +
                                 " vertices given, the tree has " + std::to_string(V_.cols()));
+  bool any = false;
+  for (Eigen::Index v = 0; v < V.cols(); ++v) {
+    const bool changed = V.col(v) != V_.col(v);
+    vertex_changed_[v] = changed;
+    any = any || changed;
+  }
+  if (!any) return;  // same shape: the boxes (fitted or not) stay as they are
   V_ = V;
   ++version_;
+  for (const int i : bottom_up_) {
+    const Node& node = nodes_[i];
+    const bool changed =
+        node.face >= 0
+            ? vertex_changed_[F_(0, node.face)] || vertex_changed_[F_(1, node.face)] ||
+                  vertex_changed_[F_(2, node.face)]
+            : node_changed_[node.first_child] == version_ || node_changed_[node.first_child + 1] == version_;
+    if (changed) node_changed_[i] = version_;
+  }
   fitted_ = false;
 }
 
@@ -99,7 +127,8 @@ void MeshBvh::refit() {
 
 void MeshBvh::fit() {
   for (Eigen::Index i = 0; i < V_.cols(); ++i) model_->vertices[i] = V_.col(i);
-  refit_boxes();
+  for (int i = 0; i < model_->getNumBVs(); ++i) fit_node(i);
+  model_->computeLocalAABB();
   fitted_ = true;
 }
 

@@ -10,6 +10,7 @@
 #include <glossa/contact/contact_detector.hpp>
 #include <glossa/contact/contact_projection.hpp>
 #include <set>
+#include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -65,12 +66,16 @@ TEST(ArtisynthContact, ProjectionResolvesTongueIntoPalateAndJaw) {
   EXPECT_GE(worst, -1e-9) << summary.brief_report() << " worst " << worst;
 }
 
-TEST(ArtisynthContact, CoherentDetectionAndProjectionEqualFullOnesOverAMotion) {
+class ArtisynthCoherence : public ::testing::TestWithParam<CoherenceMethod> {};
+
+TEST_P(ArtisynthCoherence, DetectionAndProjectionEqualFullOnesOverAMotion) {
   GLOSSA_REQUIRE_DATA(dir, "artisynth-tongue");
   const Anatomy a(dir);
   ContactDetectorOptions full_options;
   full_options.temporal_coherence = false;
-  ContactDetector coherent(a.tongue.vertices, a.tongue.faces);
+  ContactDetectorOptions coherent_options;
+  coherent_options.coherence_method = GetParam();
+  ContactDetector coherent(a.tongue.vertices, a.tongue.faces, coherent_options);
   ContactDetector full(a.tongue.vertices, a.tongue.faces, full_options);
   // The lowest midline vertices (near the genioglossus insertion) stand in for an attachment set (the
   // real one is mapped from the FEM nodes in the benchmark): the option must not change the equivalence.
@@ -120,6 +125,12 @@ TEST(ArtisynthContact, CoherentDetectionAndProjectionEqualFullOnesOverAMotion) {
       EXPECT_EQ(std::count(attached.begin(), attached.end(), c.vertex), 0);
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(ArtisynthContact, ArtisynthCoherence,
+                         ::testing::Values(CoherenceMethod::kFront, CoherenceMethod::kCandidates),
+                         [](const ::testing::TestParamInfo<CoherenceMethod>& info) {
+                           return std::string(to_string(info.param));
+                         });
 
 }  // namespace
 }  // namespace glossa::contact

@@ -1,6 +1,7 @@
-// Temporal coherence: the cached candidate pairs, warm-started closest points and lazily refitted trees
-// must give exactly the answers of the full queries, on random deformations with small and large steps
-// and moving rigid bodies; and the option to ignore attached vertices.
+// Temporal coherence: the cached candidate pairs, the tracked fronts, warm-started closest points and
+// lazily (and partially) refitted trees must give exactly the answers of the full queries, on random
+// deformations with small and large steps and moving rigid bodies; and the option to ignore attached
+// vertices.
 
 #include <gtest/gtest.h>
 
@@ -12,6 +13,7 @@
 #include <glossa/contact/contact_projection.hpp>
 #include <random>
 #include <set>
+#include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -90,6 +92,208 @@ TEST(CoherentCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
   EXPECT_LT(st.full_queries, 60);
   EXPECT_GT(st.requeried_faces, 10);
   EXPECT_GT(st.direct_queries, 3);
+}
+
+// The random motion of the CoherentCollider test above: small smooth steps, kicked vertices, steps where
+// only a few vertices move (as between projection rounds), fast phases and jumps, a drifting and
+// jumping pose. Calls step(X, pose) after each move.
+template <typename Step>
+void random_motion(std::mt19937& rng, const Eigen::Matrix3Xd& X0, int steps, Step step) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix3Xd X = X0;
+  Eigen::Isometry3d pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.0, 0.0);
+  for (int k = 0; k < steps; ++k) {
+    const double amplitude = (k % 17 == 0 || (k >= 40 && k < 60)) ? 3e-3 : 2e-4;
+    if (k % 3 == 1) {
+      for (int n = 0; n < 3; ++n)
+        X.col(static_cast<int>(std::abs(u(rng)) * (X.cols() - 1))) +=
+            1e-3 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    } else {
+      X = test::deform(X, amplitude, 0.02, rng);
+      if (k % 5 == 0)
+        X.col(static_cast<int>(std::abs(u(rng)) * (X.cols() - 1))) += 3e-3 * Eigen::Vector3d::UnitX();
+      if (k % 23 == 0) {
+        pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.003, 0.5);
+      } else if (k % 7 != 0) {  // every seventh step the body stays put (same pose: hits are reused)
+        Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+        delta.linear() =
+            Eigen::AngleAxisd(0.002, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+        pose = delta * pose;
+        pose.translation() += 1e-4 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      }
+    }
+    step(k, X, pose);
+  }
+}
+
+TEST(FrontCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
+  std::mt19937 rng(131);
+  const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
+  const TriangleMesh rigid = test::icosphere(2, 0.015, Eigen::Vector3d::Zero());
+  MeshBvh tree(soft.vertices, soft.faces);
+  MeshBvh reference_tree(soft.vertices, soft.faces);
+  const MeshBvh rigid_tree(rigid.vertices, rigid.faces);
+  FrontCollider collider;
+  CollisionResult front, full, brute;
+  int total_pairs = 0, untested_queries = 0;
+  long retested = 0;
+  random_motion(rng, soft.vertices, 150,
+                [&](int k, const Eigen::Matrix3Xd& X, const Eigen::Isometry3d& pose) {
+                  tree.set_vertices(X);
+                  collider.collide(tree, rigid_tree, pose, front);
+                  reference_tree.refit(X);
+                  collide(reference_tree, rigid_tree, pose, CollisionRequest{}, full);
+                  collide_brute_force(X, soft.faces, rigid.vertices, rigid.faces, pose, brute);
+                  ASSERT_EQ(sorted_pairs(front), sorted_pairs(brute)) << "step " << k;
+                  ASSERT_EQ(sorted_pairs(full), sorted_pairs(brute)) << "step " << k;
+                  total_pairs += static_cast<int>(brute.pairs.size());
+                  const long now = collider.statistics().retested_pairs;
+                  untested_queries += now == retested ? 1 : 0;
+                  retested = now;
+                  // The front covers every leaf pair exactly once, so it never holds more pairs than the tree
+                  // pairs.
+                  ASSERT_LE(collider.statistics().front_pairs, tree.num_nodes() * rigid_tree.num_nodes());
+                  ASSERT_GE(collider.statistics().candidates, static_cast<int>(front.pairs.size()));
+                });
+  EXPECT_GT(total_pairs, 1000);
+  const CoherenceStatistics& st = collider.statistics();
+  EXPECT_EQ(st.queries, 150);
+  EXPECT_GE(st.full_queries, 1);  // the first query, and regrowths after the jumps
+  EXPECT_LT(st.full_queries, 15);
+  EXPECT_GT(st.retested_pairs, 0);
+}
+
+TEST(FrontCollider, FarSurfacesAreNotTestedAgainUntilTheyHaveMovedByTheirGap) {
+  // A sphere 10 mm above a plane creeps down by 0.1 mm per query: the front pairs keep their gaps, so
+  // most queries test nothing at all until the sphere is within reach; then the pairs match brute force.
+  const TriangleMesh soft = test::icosphere(2, 0.01, Eigen::Vector3d(0.0, 0.0, 0.02));
+  const TriangleMesh plane = test::grid_plane(10, 0.05, 0.0);
+  MeshBvh tree(soft.vertices, soft.faces);
+  const MeshBvh rigid_tree(plane.vertices, plane.faces);
+  FrontCollider collider;
+  CollisionResult front, brute;
+  int quiet = 0;
+  long retested = 0;
+  for (int k = 0; k < 120; ++k) {
+    Eigen::Matrix3Xd X = soft.vertices;
+    X.row(2).array() -= 1e-4 * k;
+    tree.set_vertices(X);
+    collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), front);
+    collide_brute_force(X, soft.faces, plane.vertices, plane.faces, Eigen::Isometry3d::Identity(), brute);
+    ASSERT_EQ(sorted_pairs(front), sorted_pairs(brute)) << "step " << k;
+    quiet += collider.statistics().retested_pairs == retested ? 1 : 0;
+    retested = collider.statistics().retested_pairs;
+    if (k == 119) {
+      EXPECT_GT(brute.pairs.size(), 20u);
+    }
+  }
+  EXPECT_GT(quiet, 30);  // at 10 mm the gaps allow queries with no test at all
+  // The first descent, and a fresh one or two once the front has grown near the contact.
+  EXPECT_LE(collider.statistics().full_queries, 3);
+}
+
+TEST(FrontCollider, IgnoredFacesOptionsAndRestarts) {
+  std::mt19937 rng(137);
+  const TriangleMesh soft = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.015));
+  const TriangleMesh plane = test::grid_plane(12, 0.05, 0.0);
+  MeshBvh tree(soft.vertices, soft.faces);
+  MeshBvh rigid_tree(plane.vertices, plane.faces);
+  std::vector<int> ignored;
+  std::set<int> ignored_set;
+  for (Eigen::Index f = 0; f < soft.faces.cols(); ++f)
+    if (soft.vertices(1, soft.faces(0, f)) > 0.0) {
+      ignored.push_back(static_cast<int>(f));
+      ignored_set.insert(static_cast<int>(f));
+    }
+  FrontCollider collider;
+  collider.set_ignored_faces(ignored);
+  EXPECT_EQ(collider.ignored_faces(), ignored);
+  CollisionResult front, brute;
+  for (int step = 0; step < 20; ++step) {
+    const Eigen::Matrix3Xd X = test::deform(soft.vertices, 3e-4, 0.02, rng);
+    tree.set_vertices(X);
+    if (step == 10) tree.rebuild(X);  // new node ids: the front must start afresh
+    if (step == 15) {
+      // The rigid mesh moves in its own frame: also a fresh start.
+      Eigen::Matrix3Xd P = plane.vertices;
+      P.row(2).array() += 1e-3;
+      rigid_tree.refit(P);
+    }
+    collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), front);
+    collide_brute_force(X, soft.faces, rigid_tree.vertices(), plane.faces, Eigen::Isometry3d::Identity(),
+                        brute);
+    std::vector<std::pair<int, int>> expected;
+    for (const auto& p : sorted_pairs(brute))
+      if (ignored_set.count(p.first) == 0) expected.push_back(p);
+    ASSERT_EQ(sorted_pairs(front), expected) << "step " << step;
+    ASSERT_GT(expected.size(), 10u);
+    ASSERT_LT(expected.size(), brute.pairs.size());
+  }
+  EXPECT_EQ(collider.statistics().full_queries, 3);  // first query, rebuild of a, change of b
+  collider.reset();
+  EXPECT_EQ(collider.statistics().queries, 0);
+  collider.set_ignored_faces({static_cast<int>(soft.faces.cols())});
+  EXPECT_THROW(collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), front), std::out_of_range);
+  EXPECT_THROW(collider.set_ignored_faces({-1}), std::out_of_range);
+  // Stale rigid boxes are refused.
+  rigid_tree.set_vertices(plane.vertices);
+  collider.set_ignored_faces({});
+  EXPECT_THROW(collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), front), std::logic_error);
+
+  std::string why;
+  FrontColliderOptions options;
+  EXPECT_TRUE(options.is_valid(&why));
+  options.regrow_factor = 0.5;
+  EXPECT_FALSE(options.is_valid(&why));
+  EXPECT_NE(why.find("regrow_factor"), std::string::npos);
+  EXPECT_THROW(FrontCollider{options}, std::invalid_argument);
+  ContactDetectorOptions detector_options;
+  detector_options.front.regrow_factor = 0.0;
+  EXPECT_FALSE(detector_options.is_valid(&why));
+  EXPECT_NE(why.find("front"), std::string::npos);
+  EXPECT_STREQ(to_string(CoherenceMethod::kFront), "front");
+  EXPECT_STREQ(to_string(CoherenceMethod::kCandidates), "candidates");
+}
+
+TEST(MeshBvh, PartialChangesRefitOnlyTheirNodesAndEqualAFullRefit) {
+  std::mt19937 rng(139);
+  std::uniform_int_distribution<int> vertex(0, 161);
+  const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
+  ASSERT_EQ(soft.vertices.cols(), 162);
+  MeshBvh lazy(soft.vertices, soft.faces), eager(soft.vertices, soft.faces), full(soft.vertices, soft.faces);
+  Eigen::Matrix3Xd X = soft.vertices;
+  for (int step = 0; step < 6; ++step) {
+    // A few vertices move (as between projection rounds); the first step moves all of them.
+    if (step == 0) {
+      X = test::deform(X, 0.003, 0.02, rng);
+    } else {
+      for (int k = 0; k < 3; ++k) X.col(vertex(rng)) += Eigen::Vector3d(1e-3, -2e-3, 5e-4);
+    }
+    const long version = lazy.version();
+    lazy.set_vertices(X);
+    EXPECT_EQ(lazy.version(), version + 1);
+    eager.refit(X);
+    // A full refit: every vertex differs from the previous shape, so every node is redone.
+    full.refit(X.array() + 1e-3);
+    full.refit(X);
+    for (int i = 0; i < lazy.num_nodes(); ++i) lazy.fit_node(i);
+    for (int i = 0; i < lazy.num_nodes(); ++i) {
+      ASSERT_EQ(lazy.node(i).box.To, full.node(i).box.To) << i;
+      ASSERT_EQ(lazy.node(i).box.extent, full.node(i).box.extent) << i;
+      ASSERT_EQ(eager.node(i).box.To, full.node(i).box.To) << i;
+      ASSERT_EQ(eager.node(i).box.extent, full.node(i).box.extent) << i;
+      ASSERT_EQ(eager.node(i).radius, full.node(i).radius) << i;
+    }
+    EXPECT_TRUE(eager.is_fitted());
+  }
+  // Setting the same vertices again changes nothing: no new version, the fit state stays.
+  const long version = eager.version();
+  eager.set_vertices(X);
+  EXPECT_EQ(eager.version(), version);
+  EXPECT_TRUE(eager.is_fitted());
+  const long builds = eager.build_count();
+  eager.rebuild(X);
+  EXPECT_EQ(eager.build_count(), builds + 1);
 }
 
 TEST(MeshBvh, NodeByNodeFitEqualsFullRefit) {
@@ -226,7 +430,9 @@ struct Canonical {
   }
 };
 
-TEST(ContactDetector, CoherentDetectionEqualsFullDetection) {
+class CoherentDetection : public ::testing::TestWithParam<CoherenceMethod> {};
+
+TEST_P(CoherentDetection, EqualsFullDetection) {
   std::mt19937 rng(113);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const TriangleMesh soft = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.017));
@@ -234,7 +440,9 @@ TEST(ContactDetector, CoherentDetectionEqualsFullDetection) {
   const TriangleMesh ball = test::icosphere(2, 0.012, Eigen::Vector3d::Zero());
   ContactDetectorOptions full_options;
   full_options.temporal_coherence = false;
-  ContactDetector coherent(soft.vertices, soft.faces);
+  ContactDetectorOptions coherent_options;
+  coherent_options.coherence_method = GetParam();
+  ContactDetector coherent(soft.vertices, soft.faces, coherent_options);
   ContactDetector full(soft.vertices, soft.faces, full_options);
   for (ContactDetector* d : {&coherent, &full}) {
     d->add_rigid_body(plane.vertices, plane.faces, "plane");
@@ -282,6 +490,12 @@ TEST(ContactDetector, CoherentDetectionEqualsFullDetection) {
   EXPECT_GT(coherent.coherence_statistics(1).queries, coherent.coherence_statistics(1).full_queries * 3);
 }
 
+INSTANTIATE_TEST_SUITE_P(ContactDetector, CoherentDetection,
+                         ::testing::Values(CoherenceMethod::kFront, CoherenceMethod::kCandidates),
+                         [](const ::testing::TestParamInfo<CoherenceMethod>& info) {
+                           return std::string(to_string(info.param));
+                         });
+
 TEST(ContactDetector, IgnoredVerticesAreNotPushedOutOfTheirBody) {
   // A sphere sunk 5 mm into a plane; its lowest vertices are "attached" to the plane's body.
   const TriangleMesh sphere = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.015));
@@ -297,9 +511,11 @@ TEST(ContactDetector, IgnoredVerticesAreNotPushedOutOfTheirBody) {
     if (z < -1e-9) below.insert(static_cast<int>(v));
   }
   ASSERT_GT(attached.size(), 5u);
-  for (const bool coherence : {true, false}) {
+  for (const int mode : {0, 1, 2}) {  // front, candidates, no coherence
+    const bool coherence = mode < 2;
     ContactDetectorOptions options;
     options.temporal_coherence = coherence;
+    options.coherence_method = mode == 0 ? CoherenceMethod::kFront : CoherenceMethod::kCandidates;
     ContactDetector detector(sphere.vertices, sphere.faces, options);
     const int body = detector.add_rigid_body(plane.vertices, plane.faces, "plane");
     detector.set_ignored_vertices(body, attached);
@@ -313,7 +529,7 @@ TEST(ContactDetector, IgnoredVerticesAreNotPushedOutOfTheirBody) {
     std::set<int> expected;
     for (const int v : below)
       if (attached_set.count(v) == 0) expected.insert(v);
-    EXPECT_EQ(found, expected) << "coherence " << coherence;
+    EXPECT_EQ(found, expected) << "mode " << mode;
     EXPECT_GT(expected.size(), 10u);
     for (const auto& p : result.pairs)
       for (int k = 0; k < 3; ++k) EXPECT_EQ(attached_set.count(sphere.faces(k, p.deforming_face)), 0u);

@@ -66,7 +66,11 @@ struct CoherenceStatistics {
   /// queries answered by the plain descent of collide() without candidates, because the surface moved
   /// by more than the margin in one query (see CoherentCollider)
   long direct_queries = 0;
-  int candidates = 0;  ///< candidate pairs held after the last query
+  int candidates = 0;  ///< candidate pairs held after the last query (FrontCollider: overlapping leaf pairs)
+  /// FrontCollider: node pairs of the front tested again because the motion since their last test used up
+  /// their separation (or, for overlapping leaf pairs, because a corner moved)
+  long retested_pairs = 0;
+  int front_pairs = 0;  ///< FrontCollider: node pairs in the front after the last query
 };
 
 /// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b`, from one time step to the
@@ -143,6 +147,107 @@ class CoherentCollider {
   std::vector<char> all_ignored_;    // per node of a: all its faces ignored
   std::vector<int> ignored_prefix_;  // ignored faces among the first k of a's leaf order
   std::vector<int> stack_;           // nodes of b in a single-face descent
+};
+
+/// Tuning of FrontCollider.
+struct FrontColliderOptions {
+  /// The front is rebuilt by a descent from the roots when it has grown to more than this multiple of its
+  /// size after the last such descent (node pairs split near a contact stay split as the surfaces part,
+  /// and every query scans the whole front). Default 4.
+  double regrow_factor = 4.0;
+
+  /// True when the options are usable; otherwise says why in `why` (when not null).
+  bool is_valid(std::string* why) const;
+};
+
+/// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b` from one time step to the next,
+/// by tracking the front of the simultaneous descent of both trees (the node pairs where the last descent
+/// stopped: separated pairs and overlapping leaf pairs) instead of starting again from the roots
+/// (generalised front tracking, Ehmann & Lin 2001), with a separation budget on every front pair so that
+/// most pairs are not even tested again:
+///  - A separated pair (i, j) keeps the gap g its boxes had when tested: a lower bound on the distance
+///    between the faces under i and under j (bounding-sphere gap, or the largest gap on the six face axes
+///    of the separating-axis test, or the gap on the first separating edge-edge axis, scaled by that axis's
+///    length <= 1: each bounds the distance from below). Each node i of `a` carries a motion clock C_i, the
+///    running sum over queries of the largest displacement of any vertex under it, measured in b's frame
+///    (so poses of `b` are covered): no vertex under i has moved by more than C_i(now) − C_i(then) since
+///    the test. While that is below g, no face under i can touch a face under j, and the pair is kept
+///    untested. Otherwise the pair is tested again and descended where it overlaps.
+///  - An overlapping leaf pair keeps its triangle test's answer while none of the corners of its face of
+///    `a` moved (and b's pose did not change); otherwise the triangles are tested again.
+/// So a query costs a scan of the front plus the tests near the contacts; faces far from `b` cost nothing
+/// until they have moved by their distance. The answer is the set of pairs collide() finds (in another
+/// order), with the same box and triangle tests, minus those of ignored faces of `a`; the tests check it
+/// against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only the nodes
+/// that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of meshes.
+class FrontCollider {
+ public:
+  /// Tuning (see FrontColliderOptions).
+  using Options = FrontColliderOptions;
+
+  /// Throws std::invalid_argument naming the bad field when `options` is not valid.
+  explicit FrontCollider(const Options& options = Options());
+
+  /// The pairs collide(a, b, pose_b, CollisionRequest{}, result) finds (in another order), except those
+  /// whose face of `a` is ignored (set_ignored_faces). `result` is cleared first; box_tests and
+  /// triangle_tests count this query's work. A different pair of trees, a change of `b`'s vertices or a
+  /// rebuild of either tree (MeshBvh::version(), MeshBvh::build_count()) starts afresh from the roots.
+  /// Allocates only while the front grows. Throws std::out_of_range when an ignored face id is not a face
+  /// of `a`, std::logic_error when `b`'s boxes are stale.
+  void collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b, CollisionResult& result);
+
+  /// Faces of `a` that never collide with `b` (e.g. tongue faces attached to the jaw). Replaces the
+  /// previous set; the next query starts from the roots.
+  void set_ignored_faces(const std::vector<int>& faces);
+  /// The ignored faces of `a`, as given.
+  const std::vector<int>& ignored_faces() const { return ignored_list_; }
+
+  /// Forgets the front (the next query starts from the roots) and zeroes the statistics.
+  void reset();
+
+  /// Counters since construction or reset(): queries, full_queries (descents from the roots),
+  /// retested_pairs, front_pairs and candidates (overlapping leaf pairs in the front).
+  const CoherenceStatistics& statistics() const { return statistics_; }
+  /// The options in use.
+  const Options& options() const { return options_; }
+
+ private:
+  struct Entry {
+    int i = 0;  // node of a
+    int j = 0;  // node of b
+    double budget =
+        0.0;        // separated: clock of i up to which the pair stays separated; else the clock at the test
+    int state = 0;  // 0 separated, 1 overlapping leaves, 2 intersecting leaves
+  };
+  void process(int i, int j);
+  void start(MeshBvh& a, const MeshBvh& b);
+
+  Options options_;
+  CoherenceStatistics statistics_;
+  const MeshBvh* a_ = nullptr;
+  const MeshBvh* b_ = nullptr;
+  long b_version_ = -1;
+  long a_builds_ = -1;
+  long b_builds_ = -1;
+  bool restart_ = true;         // the next query descends from the roots
+  std::size_t front_base_ = 0;  // front size after the last descent from the roots
+  // The traversal state of one query, so that process() needs no arguments.
+  MeshBvh* qa_ = nullptr;
+  Eigen::Matrix3d R_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_ = Eigen::Vector3d::Zero();
+  bool identity_ = true;
+  CollisionResult* result_ = nullptr;
+  std::vector<Entry> front_, next_;
+  std::vector<double> clock_;        // per node of a: accumulated largest vertex displacement [m]
+  std::vector<double> node_motion_;  // per node of a: largest vertex displacement in this query [m]
+  std::vector<int> post_order_;      // nodes of a, children before parents
+  std::vector<double> vertex_motion_;
+  Eigen::Matrix3Xd local_, previous_local_;  // a's vertices in b's frame: this query, the last one
+  Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
+  std::vector<int> ignored_list_;
+  std::vector<char> ignored_;      // per face of a
+  std::vector<char> all_ignored_;  // per node of a: all its faces ignored
+  std::vector<int> ignored_prefix_;
 };
 
 /// The same answer by testing every pair of faces (O(m_a m_b)); the reference for tests and benchmarks.

@@ -95,6 +95,15 @@ struct ContactResult {
   bool empty(double tolerance = 0.0) const { return max_depth <= tolerance; }
 };
 
+/// How a detection reuses the tree queries of the previous one (ContactDetectorOptions::temporal_coherence).
+enum class CoherenceMethod {
+  kFront,       ///< FrontCollider: the front of the tree descent, with a separation budget per node pair
+  kCandidates,  ///< CoherentCollider: candidate face pairs within a margin
+};
+
+/// Name of a CoherenceMethod ("front", "candidates").
+const char* to_string(CoherenceMethod method);
+
 /// Tuning of ContactDetector.
 struct ContactDetectorOptions {
   /// A vertex or point counts as penetrating only when it is more than this far behind the rigid
@@ -109,8 +118,13 @@ struct ContactDetectorOptions {
   /// next (CoherentCollider), and start each vertex's closest-point search from its last rigid face.
   /// Same answers as a full query; off runs the full tree descent at every detection. Default on.
   bool temporal_coherence = true;
-  /// Margin and rebuild threshold of the candidate pairs (used when temporal_coherence is on).
+  /// Which coherent query (used when temporal_coherence is on). Default kFront, the faster on the tongue
+  /// against palate and jaw (docs/contact.md); both give the answers of the full query.
+  CoherenceMethod coherence_method = CoherenceMethod::kFront;
+  /// Margin and rebuild threshold of the candidate pairs (coherence_method = kCandidates).
   CoherentColliderOptions coherence;
+  /// Tuning of the front tracking (coherence_method = kFront).
+  FrontColliderOptions front;
 
   /// True when the options are usable; otherwise says why in `why` (when not null).
   bool is_valid(std::string* why) const;
@@ -167,7 +181,8 @@ class ContactDetector {
   const MeshTopology& topology() const { return topology_; }
   /// The deforming surface's tree; its boxes are refitted lazily (tree().is_fitted() tells).
   const MeshBvh& tree() const { return tree_; }
-  /// Candidate-pair statistics of rigid body `body` (temporal coherence). Throws std::out_of_range.
+  /// Statistics of rigid body `body`'s coherent query (of the coherence_method in use). Throws
+  /// std::out_of_range.
   const CoherenceStatistics& coherence_statistics(int body) const;
   /// Number of rigid bodies.
   int num_bodies() const { return static_cast<int>(bodies_.size()); }

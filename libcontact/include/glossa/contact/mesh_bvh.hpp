@@ -37,14 +37,18 @@ class MeshBvh {
   /// Not copyable.
   MeshBvh& operator=(const MeshBvh&) = delete;
 
-  /// Moves the vertices to V (3 × n, same n) and refits every box on its build-time axes. No allocation.
-  /// Throws std::invalid_argument when V has the wrong number of columns.
+  /// Moves the vertices to V (3 × n, same n) and refits the boxes on their build-time axes: those of the
+  /// nodes with a vertex that changed (all of them after a general deformation). No allocation. Throws
+  /// std::invalid_argument when V has the wrong number of columns.
   void refit(const Eigen::Matrix3Xd& V);
 
   /// Moves the vertices to V (3 × n, same n) without refitting: a copy, for users that refit only when a
-  /// traversal needs the boxes (CoherentCollider answers most queries without them). Until the next
-  /// refit(), is_fitted() is false, the boxes and the FCL model describe the old shape, and collide()
-  /// refuses the tree. No allocation. Throws std::invalid_argument when V has the wrong number of columns.
+  /// traversal needs the boxes (CoherentCollider answers most queries without them). It also marks the
+  /// nodes with a vertex that changed (compared exactly), so that fit_node() and refit() redo only
+  /// those: between the rounds of a contact projection only a few vertices move. Until the next refit(),
+  /// is_fitted() is false (unless no vertex changed), the boxes and the FCL model describe the old shape,
+  /// and collide() refuses the tree. No allocation. Throws std::invalid_argument when V has the wrong
+  /// number of columns.
   void set_vertices(const Eigen::Matrix3Xd& V);
 
   /// Refits the boxes (and the FCL model) to the current vertices when set_vertices() moved them since
@@ -54,17 +58,21 @@ class MeshBvh {
   /// True when the boxes and the FCL model match the current vertices.
   bool is_fitted() const { return fitted_; }
 
-  /// Refits the box of node `i` alone to the current vertices, when set_vertices() moved them since it
-  /// was last fitted (the FCL model is left alone). A traversal that calls it for every node it visits
-  /// gets exactly the boxes of a full refit, at the cost of the nodes it visits only (CoherentCollider
-  /// does this). No allocation.
+  /// Refits the box of node `i` alone to the current vertices, when set_vertices() moved one of its
+  /// vertices since it was last fitted (the FCL model is left alone). A traversal that calls it for every
+  /// node it visits gets exactly the boxes of a full refit, at the cost of the nodes it visits only
+  /// (CoherentCollider and FrontCollider do this). No allocation.
   void fit_node(int i) {
-    if (node_version_[i] != version_) fit_box(i);
+    if (node_version_[i] < node_changed_[i]) fit_box(i);
   }
 
   /// Counts the changes of the vertices (refit(V), set_vertices(), rebuild()), so that caches built on
   /// the tree can tell that it moved.
   long version() const { return version_; }
+
+  /// Counts the builds of the tree (construction and rebuild()): node ids and axes stay the same between
+  /// two builds, so that caches of node pairs can tell when they have to start afresh.
+  long build_count() const { return build_count_; }
 
   /// Rebuilds the tree (new splits and axes) for the current vertices V (3 × n); allocates.
   void rebuild(const Eigen::Matrix3Xd& V);
@@ -126,7 +134,11 @@ class MeshBvh {
   std::vector<int> node_vertices_;
   bool fitted_ = true;
   long version_ = 0;
+  long build_count_ = 0;
   std::vector<long> node_version_;  // version_ of the vertices each box was last fitted to
+  std::vector<long> node_changed_;  // version_ at which a vertex under the node last changed
+  std::vector<int> bottom_up_;      // node ids, children before their parents
+  std::vector<char> vertex_changed_;
 };
 
 }  // namespace glossa::contact
