@@ -13,12 +13,16 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "glossa/fem/integrator.hpp"
 #include "glossa/fem/materials.hpp"
@@ -85,7 +89,33 @@ std::unique_ptr<FemModel> make_tongue(Tissue tissue, std::string* why) {
   return model;
 }
 
-void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int factor_age = 0) {
+constexpr int kSteps = 100;
+constexpr double kStep = 0.01;
+
+// Positions after every step of the 1 s run with a fresh factorisation per Newton iteration (no factor
+// reuse): the reference the factor-reuse runs are compared with. Computed once per configuration.
+const std::vector<Eigen::Matrix3Xd>& direct_trajectory(Tissue tissue, NewtonMode mode) {
+  static std::map<std::pair<int, int>, std::vector<Eigen::Matrix3Xd>> cache;
+  auto& out = cache[{static_cast<int>(tissue), static_cast<int>(mode)}];
+  if (!out.empty()) return out;
+  std::string why;
+  auto model = make_tongue(tissue, &why);
+  ImplicitIntegratorOptions options;
+  options.newton = mode;
+  options.relative_tolerance = 1e-6;
+  ImplicitIntegrator integrator(*model, options);
+  StepSummary summary;
+  for (int s = 0; s < kSteps; ++s) {
+    integrator.step(kStep, summary);
+    out.push_back(model->positions());
+  }
+  return out;
+}
+
+// cg_tolerance: relative residual of the factor-reuse CG. compare: also report the largest node distance
+// [m] from the direct-solve trajectory over all steps (max_node_diff_m).
+void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int factor_age = 0,
+              double cg_tolerance = 1e-8, bool compare = false) {
   std::string why;
   auto model = make_tongue(tissue, &why);
   if (!model) {
@@ -96,12 +126,12 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
   options.newton = mode;
   options.relative_tolerance = 1e-6;
   options.max_factor_age = factor_age;
-  options.cg_tolerance = 1e-8;
+  options.cg_tolerance = cg_tolerance;
   ImplicitIntegrator integrator(*model, options);
   StepSummary summary;
   summary.residual_norms.reserve(64);
-  constexpr int kSteps = 100;
-  constexpr double kStep = 0.01;
+  const std::vector<Eigen::Matrix3Xd>* reference = compare ? &direct_trajectory(tissue, mode) : nullptr;
+  double max_diff = 0.0;
   double wall = 0.0, assembly = 0.0, factor = 0.0;
   long iterations = 0, steps = 0, failures = 0, factorizations = 0, cg = 0;
   double sag = 0.0, min_det = 1.0;
@@ -117,6 +147,9 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
       assembly += summary.assembly_seconds;
       factor += summary.factorization_seconds;
       min_det = std::min(min_det, summary.min_det_f);
+      if (reference != nullptr) {
+        max_diff = std::max(max_diff, (model->positions() - (*reference)[s]).cwiseAbs().maxCoeff());
+      }
       ++steps;
     }
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -136,6 +169,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
   state.counters["max_sag_mm"] = 1e3 * sag;
   state.counters["min_det_F"] = min_det;
   state.counters["rejected_steps"] = static_cast<double>(failures);
+  if (reference != nullptr) state.counters["max_node_diff_m"] = max_diff;
 }
 
 void BM_TongueCorotatedLinearized(benchmark::State& state) {
@@ -165,6 +199,17 @@ void BM_TongueCorotatedElementLinearized(benchmark::State& state) {
 }
 void BM_TongueCorotatedElementLinearizedFactorReuse(benchmark::State& state) {
   simulate(state, Tissue::kCorotatedElement, NewtonMode::kLinearized, 20);
+}
+
+// Factor reuse with the CG tolerance (relative residual 10^-arg0) and the largest factor age (arg1) as
+// arguments, compared node by node with the direct-solve trajectory.
+void BM_TongueMooneyRivlinLinearizedReuseTolerance(benchmark::State& state) {
+  simulate(state, Tissue::kMooneyRivlin, NewtonMode::kLinearized, static_cast<int>(state.range(1)),
+           std::pow(10.0, -state.range(0)), true);
+}
+void BM_TongueCorotatedElementLinearizedReuseTolerance(benchmark::State& state) {
+  simulate(state, Tissue::kCorotatedElement, NewtonMode::kLinearized, static_cast<int>(state.range(1)),
+           std::pow(10.0, -state.range(0)), true);
 }
 
 // One assembly of forces and tangent at a deformed state (the 1 s Mooney-Rivlin sag).
@@ -230,6 +275,14 @@ BENCHMARK(BM_TongueMooneyRivlinLinearizedFactorReuse)->Unit(benchmark::kMillisec
 BENCHMARK(BM_TongueMooneyRivlinFullNewtonFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueCorotatedElementLinearized)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueCorotatedElementLinearizedFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TongueMooneyRivlinLinearizedReuseTolerance)
+    ->ArgsProduct({{3, 4, 6, 8}, {5, 10, 20, 40}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_TongueCorotatedElementLinearizedReuseTolerance)
+    ->ArgsProduct({{3, 4, 6, 8}, {5, 10, 20, 40}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK(BM_TongueAssembly)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TongueFactorization)->Unit(benchmark::kMillisecond);
 

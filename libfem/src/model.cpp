@@ -10,16 +10,13 @@
 #include "glossa/fem/element.hpp"
 #include "glossa/fem/materials.hpp"
 
-#ifdef _OPENMP
-#define GLOSSA_OMP_PARALLEL_FOR _Pragma("omp parallel for schedule(static)")
-#else
-#define GLOSSA_OMP_PARALLEL_FOR
-#endif
-
 namespace glossa::fem {
 
 namespace {
 constexpr int kMaxNodes = 8;
+// Element loops run in parallel only for meshes of at least kParallelElements elements: below that a
+// parallel region costs more than it saves, and far more when the cores are busy (threads spin-wait).
+constexpr int kParallelElements = 128;
 constexpr int kMaxPoints = 8;
 using Matrix38 = Eigen::Matrix<double, 3, kMaxNodes>;
 using Matrix24 = Eigen::Matrix<double, 3 * kMaxNodes, 3 * kMaxNodes>;
@@ -116,6 +113,9 @@ struct FemModel::Workspace {
   std::vector<Matrix38> fe;
   std::vector<Matrix24> ke;
   std::vector<double> energy;
+  std::vector<char> active;  // the element contributed in the last assembly
+  // Node → (element, local node) pairs, CSR: node i's entries node_elem_begin[i] .. [i+1).
+  std::vector<int> node_elem_begin, node_elem_entries;
   std::vector<int> bad_point;
   std::vector<double> bad_det;
   std::vector<std::exception_ptr> errors;
@@ -408,22 +408,27 @@ void FemModel::rebuild_mass() {
     }
   }
   mass_dirty_ = false;
+  gravity_load_valid_ = false;
 }
 
 void FemModel::applied_loads(double load_scale, Eigen::Matrix3Xd& f) {
   const int n = node_count();
   const auto& M = mass_matrix();
-  // M (1 ⊗ g): each DOF's row of M summed against the gravity component of its column.
-  f.setZero(3, n);
-  for (int col = 0; col < M.outerSize(); ++col) {
-    const double g = gravity_(col % 3);
-    if (g == 0.0) continue;
-    for (Eigen::SparseMatrix<double>::InnerIterator it(M, col); it; ++it) {
-      f(it.row() % 3, it.row() / 3) += it.value() * g;
+  // M (1 ⊗ g): each DOF's row of M summed against the gravity component of its column. Kept until the
+  // mass or g changes: integrators ask for it every step.
+  if (!gravity_load_valid_ || gravity_load_g_ != gravity_ || gravity_load_.cols() != n) {
+    gravity_load_.setZero(3, n);
+    for (int col = 0; col < M.outerSize(); ++col) {
+      const double g = gravity_(col % 3);
+      if (g == 0.0) continue;
+      for (Eigen::SparseMatrix<double>::InnerIterator it(M, col); it; ++it) {
+        gravity_load_(it.row() % 3, it.row() / 3) += it.value() * g;
+      }
     }
+    gravity_load_g_ = gravity_;
+    gravity_load_valid_ = true;
   }
-  f += f_ext_;
-  f *= load_scale;
+  f = load_scale * (gravity_load_ + f_ext_);
 }
 
 double FemModel::kinetic_energy(const Eigen::Matrix3Xd& v) {
@@ -577,6 +582,23 @@ void FemModel::rebuild_pattern() {
   }
   w.fe.assign(m, Matrix38::Zero());
   w.ke.assign(m, Matrix24::Zero());
+  w.active.assign(m, 0);
+  w.node_elem_begin.assign(n + 1, 0);
+  for (int e = 0; e < m; ++e) {
+    for (int a = 0; a < kin_[e].n; ++a) ++w.node_elem_begin[kin_[e].nodes[a] + 1];
+  }
+  for (int i = 0; i < n; ++i) w.node_elem_begin[i + 1] += w.node_elem_begin[i];
+  w.node_elem_entries.assign(2 * w.node_elem_begin[n], 0);
+  {
+    std::vector<int> fill(w.node_elem_begin.begin(), w.node_elem_begin.end() - 1);
+    for (int e = 0; e < m; ++e) {
+      for (int a = 0; a < kin_[e].n; ++a) {
+        const int slot = fill[kin_[e].nodes[a]]++;
+        w.node_elem_entries[2 * slot] = e;
+        w.node_elem_entries[2 * slot + 1] = a;
+      }
+    }
+  }
   w.energy.assign(m, 0.0);
   w.bad_point.assign(m, -1);
   w.bad_det.assign(m, 1.0);
@@ -634,203 +656,250 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
   const bool tangent = K != nullptr;
   const bool mean = volume_integration_ == VolumeIntegration::kMeanDilatation;
 
-  GLOSSA_OMP_PARALLEL_FOR
-  for (int e = 0; e < m; ++e) {
-    try {
-      const ElementKinematics& k = kin_[e];
-      Matrix38& fe = w.fe[e];
-      Matrix24& ke = w.ke[e];
-      fe.setZero();
-      if (tangent) ke.setZero();
-      w.energy[e] = 0.0;
-      w.bad_point[e] = -1;
-      w.bad_det[e] = 1.0;
-      const int begin = elem_layer_begin_[e];
-      const int end = elem_layer_begin_[e + 1];
-      bool any_point = false;    // some layer evaluates its material per integration point
-      bool any_element = false;  // some layer is corotated per element
+  // Element e's internal force fe (3 × n) and tangent ke; false when it contributes nothing (no layer
+  // of interest, or an inverted integration point, recorded in w.bad_point).
+  auto element = [&](int e, Matrix38& fe, Matrix24& ke, double& energy_out) -> bool {
+    const ElementKinematics& k = kin_[e];
+    fe.setZero();
+    if (tangent) ke.setZero();
+    w.bad_point[e] = -1;
+    w.bad_det[e] = 1.0;
+    const int begin = elem_layer_begin_[e];
+    const int end = elem_layer_begin_[e + 1];
+    bool any_point = false;    // some layer evaluates its material per integration point
+    bool any_element = false;  // some layer is corotated per element
+    for (int s = begin; s < end; ++s) {
+      const int l = elem_layer_entries_[2 * s];
+      if (only_layer >= 0 && l != only_layer) continue;
+      (layers_[l].formulation == ElementFormulation::kPointwise ? any_point : any_element) = true;
+    }
+    if (!any_point && !any_element) return false;
+
+    // F = I + Σ u_a ∇N_aᵀ from displacements, not positions: avoids the cancellation of x ∇N ≈ I that
+    // would put a round-off floor of ε |x| / h_e on the strains of small, stiff or far-off meshes.
+    Matrix38 ue = Matrix38::Zero();
+    for (int a = 0; a < k.n; ++a) ue.col(a) = x.col(k.nodes[a]) - mesh_.nodes.col(k.nodes[a]);
+    // Mean-dilatation accumulators: current volume v, ∂v/∂x (3 × n), Σ wJ c cᵀ handled via blocks.
+    double v_cur = 0.0;
+    Matrix38 dv = Matrix38::Zero();
+    std::array<Matrix38, kMaxPoints> cq;
+    std::array<double, kMaxPoints> wj{};
+    MaterialResponse resp;
+    Eigen::Matrix3d P;
+    Matrix9d C;
+    Matrix24 kdev;  // deviatoric tangent, blocks a ≤ b only
+    if (tangent) kdev.setZero();
+    double energy = 0.0;
+    for (int q = 0; q < k.nq; ++q) {
+      const Matrix38& g = k.grad[q];
+      const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + ue * g.transpose();
+      const double J = F.determinant();
+      if (!(J > 0.0)) {
+        if (w.bad_point[e] < 0) {
+          w.bad_point[e] = q;
+          w.bad_det[e] = J;
+        }
+        continue;
+      }
+      if (!any_point) continue;  // det F still checked at every point for the element formulation
+      const Eigen::Matrix3d FinvT = F.inverse().transpose();
+      P.setZero();
+      if (tangent) C.setZero();
+      const double wq = k.weight[q];
+      cq[q] = FinvT * g;  // spatial gradients ∇_x N_a
+      wj[q] = wq * J;
+      v_cur += wj[q];
+      dv += wj[q] * cq[q];
+      double vol_p = 0.0;  // U'(J) summed over layers (Gauss-point volumetric part)
+      double vol_k = 0.0;  // U''(J)
       for (int s = begin; s < end; ++s) {
         const int l = elem_layer_entries_[2 * s];
         if (only_layer >= 0 && l != only_layer) continue;
-        (layers_[l].formulation == ElementFormulation::kPointwise ? any_point : any_element) = true;
-      }
-      if (!any_point && !any_element) continue;
-
-      // F = I + Σ u_a ∇N_aᵀ from displacements, not positions: avoids the cancellation of x ∇N ≈ I that
-      // would put a round-off floor of ε |x| / h_e on the strains of small, stiff or far-off meshes.
-      Matrix38 ue = Matrix38::Zero();
-      for (int a = 0; a < k.n; ++a) ue.col(a) = x.col(k.nodes[a]) - mesh_.nodes.col(k.nodes[a]);
-      // Mean-dilatation accumulators: current volume v, ∂v/∂x (3 × n), Σ wJ c cᵀ handled via blocks.
-      double v_cur = 0.0;
-      Matrix38 dv = Matrix38::Zero();
-      std::array<Matrix38, kMaxPoints> cq;
-      std::array<double, kMaxPoints> wj{};
-      MaterialResponse resp;
-      Eigen::Matrix3d P;
-      Matrix9d C;
-      Matrix24 kdev;  // deviatoric tangent, blocks a ≤ b only
-      if (tangent) kdev.setZero();
-      double energy = 0.0;
-      for (int q = 0; q < k.nq; ++q) {
-        const Matrix38& g = k.grad[q];
-        const Eigen::Matrix3d F = Eigen::Matrix3d::Identity() + ue * g.transpose();
-        const double J = F.determinant();
-        if (!(J > 0.0)) {
-          if (w.bad_point[e] < 0) {
-            w.bad_point[e] = q;
-            w.bad_det[e] = J;
-          }
-          continue;
-        }
-        if (!any_point) continue;  // det F still checked at every point for the element formulation
-        const Eigen::Matrix3d FinvT = F.inverse().transpose();
-        P.setZero();
-        if (tangent) C.setZero();
-        const double wq = k.weight[q];
-        cq[q] = FinvT * g;  // spatial gradients ∇_x N_a
-        wj[q] = wq * J;
-        v_cur += wj[q];
-        dv += wj[q] * cq[q];
-        double vol_p = 0.0;  // U'(J) summed over layers (Gauss-point volumetric part)
-        double vol_k = 0.0;  // U''(J)
-        for (int s = begin; s < end; ++s) {
-          const int l = elem_layer_entries_[2 * s];
-          if (only_layer >= 0 && l != only_layer) continue;
-          const Layer& layer = layers_[l];
-          if (layer.formulation != ElementFormulation::kPointwise) continue;
-          MaterialPoint mp = layer.points[elem_layer_entries_[2 * s + 1]];
-          mp.stiffening *= stiffening_[e];
-          layer.material->evaluate(F, mp, tangent, resp);
-          energy += wq * resp.energy;
-          P += resp.stress;
-          if (tangent) C += resp.tangent;
-          const VolumetricLaw* law = layer.material->volumetric();
-          if (law != nullptr && !(mean && k.split_volume)) {
-            energy += wq * mp.stiffening * law->energy(J);
-            vol_p += mp.stiffening * law->pressure(J);
-            vol_k += mp.stiffening * law->stiffness(J);
-          }
-        }
-        // Deviatoric (or whole-material) part: f_a += w P ∇_X N_a, K_ab = w Σ_jl ∇N_aj C_(i+3j)(k+3l) ∇N_bl.
-        for (int a = 0; a < k.n; ++a) fe.col(a) += wq * P * g.col(a);
-        if (tangent) {
-          Eigen::Matrix<double, 9, 3 * kMaxNodes> T;
-          for (int b = 0; b < k.n; ++b) {
-            for (int c = 0; c < 3; ++c) {
-              T.col(3 * b + c) = wq * (C.col(c) * g(0, b) + C.col(c + 3) * g(1, b) + C.col(c + 6) * g(2, b));
-            }
-          }
-          // Column-major friendly: K(3a + i, col) = Σ_j ∇N_aj T(i + 3j, col). Hyperelastic tangents have
-          // major symmetry, so only the blocks a ≤ b are summed here and mirrored once per element.
-          for (int col = 0; col < 3 * k.n; ++col) {
-            const Eigen::Vector3d t0 = T.block<3, 1>(0, col);
-            const Eigen::Vector3d t1 = T.block<3, 1>(3, col);
-            const Eigen::Vector3d t2 = T.block<3, 1>(6, col);
-            const int b = col / 3;
-            for (int a = 0; a <= b; ++a)
-              kdev.block<3, 1>(3 * a, col) += g(0, a) * t0 + g(1, a) * t1 + g(2, a) * t2;
-          }
-        }
-        if (vol_p != 0.0 || vol_k != 0.0) {
-          for (int a = 0; a < k.n; ++a) fe.col(a) += wj[q] * vol_p * cq[q].col(a);
-          if (tangent) add_volumetric_block(cq[q], k.n, wj[q] * (vol_k * J + vol_p), wj[q] * vol_p, ke);
+        const Layer& layer = layers_[l];
+        if (layer.formulation != ElementFormulation::kPointwise) continue;
+        MaterialPoint mp = layer.points[elem_layer_entries_[2 * s + 1]];
+        mp.stiffening *= stiffening_[e];
+        layer.material->evaluate(F, mp, tangent, resp);
+        energy += wq * resp.energy;
+        P += resp.stress;
+        if (tangent) C += resp.tangent;
+        const VolumetricLaw* law = layer.material->volumetric();
+        if (law != nullptr && !(mean && k.split_volume)) {
+          energy += wq * mp.stiffening * law->energy(J);
+          vol_p += mp.stiffening * law->pressure(J);
+          vol_k += mp.stiffening * law->stiffness(J);
         }
       }
-      if (w.bad_point[e] >= 0) continue;
-      if (tangent && any_point) {
+      // Deviatoric (or whole-material) part: f_a += w P ∇_X N_a, K_ab = w Σ_jl ∇N_aj C_(i+3j)(k+3l) ∇N_bl.
+      for (int a = 0; a < k.n; ++a) fe.col(a) += wq * P * g.col(a);
+      if (tangent) {
+        Eigen::Matrix<double, 9, 3 * kMaxNodes> T;
         for (int b = 0; b < k.n; ++b) {
-          ke.block<3, 3>(3 * b, 3 * b) += kdev.block<3, 3>(3 * b, 3 * b);
-          for (int a = 0; a < b; ++a) {
-            ke.block<3, 3>(3 * a, 3 * b) += kdev.block<3, 3>(3 * a, 3 * b);
-            ke.block<3, 3>(3 * b, 3 * a) += kdev.block<3, 3>(3 * a, 3 * b).transpose();
+          for (int c = 0; c < 3; ++c) {
+            T.col(3 * b + c) = wq * (C.col(c) * g(0, b) + C.col(c + 3) * g(1, b) + C.col(c + 6) * g(2, b));
           }
+        }
+        // Column-major friendly: K(3a + i, col) = Σ_j ∇N_aj T(i + 3j, col). Hyperelastic tangents have
+        // major symmetry, so only the blocks a ≤ b are summed here and mirrored once per element.
+        for (int col = 0; col < 3 * k.n; ++col) {
+          const Eigen::Vector3d t0 = T.block<3, 1>(0, col);
+          const Eigen::Vector3d t1 = T.block<3, 1>(3, col);
+          const Eigen::Vector3d t2 = T.block<3, 1>(6, col);
+          const int b = col / 3;
+          for (int a = 0; a <= b; ++a)
+            kdev.block<3, 1>(3 * a, col) += g(0, a) * t0 + g(1, a) * t1 + g(2, a) * t2;
         }
       }
-      if (mean && k.split_volume) {
-        const double theta = v_cur / k.volume;
-        double p = 0.0;
-        double kk = 0.0;
-        for (int s = begin; s < end; ++s) {
-          const int l = elem_layer_entries_[2 * s];
-          if (only_layer >= 0 && l != only_layer) continue;
-          const VolumetricLaw* law = layers_[l].material->volumetric();
-          if (law == nullptr) continue;
-          const double scale = layers_[l].points[elem_layer_entries_[2 * s + 1]].stiffening * stiffening_[e];
-          energy += k.volume * scale * law->energy(theta);
-          p += scale * law->pressure(theta);
-          kk += scale * law->stiffness(theta);
-        }
-        if (p != 0.0 || kk != 0.0) {
-          fe.leftCols(k.n) += p * dv.leftCols(k.n);
-          if (tangent) {
-            // K = U''/V ∂v ∂vᵀ + U' ∂²v, with ∂²v = Σ_q wJ (c_a c_bᵀ − c_b c_aᵀ).
-            add_dilatation_geometric_blocks(cq, wj, k.nq, k.n, p, ke);
-            const Eigen::Map<const Vector24> dvv(dv.data());
-            const int nn = 3 * k.n;
-            ke.topLeftCorner(nn, nn) += (kk / k.volume) * dvv.head(nn) * dvv.head(nn).transpose();
-          }
+      if (vol_p != 0.0 || vol_k != 0.0) {
+        for (int a = 0; a < k.n; ++a) fe.col(a) += wj[q] * vol_p * cq[q].col(a);
+        if (tangent) add_volumetric_block(cq[q], k.n, wj[q] * (vol_k * J + vol_p), wj[q] * vol_p, ke);
+      }
+    }
+    if (w.bad_point[e] >= 0) return false;
+    if (tangent && any_point) {
+      for (int b = 0; b < k.n; ++b) {
+        ke.block<3, 3>(3 * b, 3 * b) += kdev.block<3, 3>(3 * b, 3 * b);
+        for (int a = 0; a < b; ++a) {
+          ke.block<3, 3>(3 * a, 3 * b) += kdev.block<3, 3>(3 * a, 3 * b);
+          ke.block<3, 3>(3 * b, 3 * a) += kdev.block<3, 3>(3 * a, 3 * b).transpose();
         }
       }
-      if (any_element) {
-        // Stiffness warping: f = R K₀ u', u' = Rᵀ(x − x_c) − (X − X_c), K = R K₀ Rᵀ. Centroid-relative
-        // coordinates (K₀ annihilates translations) and displacements keep round-off small.
-        const Eigen::Matrix3d R = polar_rotation(Eigen::Matrix3d::Identity() +
-                                                 ue.leftCols(k.n) * k.grad_mean.leftCols(k.n).transpose());
-        const Eigen::Matrix3d Rt = R.transpose();
-        Eigen::Vector3d Xc = Eigen::Vector3d::Zero();
-        Eigen::Vector3d uc = Eigen::Vector3d::Zero();
-        for (int a = 0; a < k.n; ++a) {
-          Xc += mesh_.nodes.col(k.nodes[a]);
-          uc += ue.col(a);
-        }
-        Xc /= k.n;
-        uc /= k.n;
-        Vector24 up = Vector24::Zero();
-        for (int a = 0; a < k.n; ++a) {
-          up.segment<3>(3 * a) =
-              (Rt - Eigen::Matrix3d::Identity()) * (mesh_.nodes.col(k.nodes[a]) - Xc) + Rt * (ue.col(a) - uc);
-        }
-        // Several corotated layers on one element share R: sum their scaled K₀ once.
-        const Matrix24* K0 = nullptr;
-        double scale = 0.0;
-        int count = 0;
-        Matrix24 sum;
-        for (int s = begin; s < end; ++s) {
-          const int l = elem_layer_entries_[2 * s];
-          if ((only_layer >= 0 && l != only_layer) ||
-              layers_[l].formulation == ElementFormulation::kPointwise)
-            continue;
-          const int idx = elem_layer_entries_[2 * s + 1];
-          const double sl = layers_[l].points[idx].stiffening * stiffening_[e];
-          const Matrix24& Kl = layers_[l].rest_stiffness[idx].k0;
-          if (count == 0) {
-            K0 = &Kl;
-            scale = sl;
-          } else {
-            if (count == 1) sum = scale * *K0;
-            sum += sl * Kl;
-            K0 = &sum;
-            scale = 1.0;
-          }
-          ++count;
-        }
-        const Vector24 g = scale * (*K0 * up);
-        energy += 0.5 * up.dot(g);
-        for (int a = 0; a < k.n; ++a) fe.col(a) += R * g.segment<3>(3 * a);
+    }
+    if (mean && k.split_volume) {
+      const double theta = v_cur / k.volume;
+      double p = 0.0;
+      double kk = 0.0;
+      for (int s = begin; s < end; ++s) {
+        const int l = elem_layer_entries_[2 * s];
+        if (only_layer >= 0 && l != only_layer) continue;
+        const VolumetricLaw* law = layers_[l].material->volumetric();
+        if (law == nullptr) continue;
+        const double scale = layers_[l].points[elem_layer_entries_[2 * s + 1]].stiffening * stiffening_[e];
+        energy += k.volume * scale * law->energy(theta);
+        p += scale * law->pressure(theta);
+        kk += scale * law->stiffness(theta);
+      }
+      if (p != 0.0 || kk != 0.0) {
+        fe.leftCols(k.n) += p * dv.leftCols(k.n);
         if (tangent) {
-          Matrix24 t;  // K₀ blockdiag(Rᵀ)
-          for (int b = 0; b < k.n; ++b) t.middleCols<3>(3 * b) = K0->middleCols<3>(3 * b).lazyProduct(Rt);
-          const Eigen::Matrix3d sR = scale * R;
-          for (int a = 0; a < k.n; ++a) {
-            ke.middleRows<3>(3 * a).leftCols(3 * k.n) +=
-                sR.lazyProduct(t.middleRows<3>(3 * a).leftCols(3 * k.n));
+          // K = U''/V ∂v ∂vᵀ + U' ∂²v, with ∂²v = Σ_q wJ (c_a c_bᵀ − c_b c_aᵀ).
+          add_dilatation_geometric_blocks(cq, wj, k.nq, k.n, p, ke);
+          const Eigen::Map<const Vector24> dvv(dv.data());
+          const int nn = 3 * k.n;
+          ke.topLeftCorner(nn, nn) += (kk / k.volume) * dvv.head(nn) * dvv.head(nn).transpose();
+        }
+      }
+    }
+    if (any_element) {
+      // Stiffness warping: f = R K₀ u', u' = Rᵀ(x − x_c) − (X − X_c), K = R K₀ Rᵀ. Centroid-relative
+      // coordinates (K₀ annihilates translations) and displacements keep round-off small.
+      const Eigen::Matrix3d R = polar_rotation(Eigen::Matrix3d::Identity() +
+                                               ue.leftCols(k.n) * k.grad_mean.leftCols(k.n).transpose());
+      const Eigen::Matrix3d Rt = R.transpose();
+      Eigen::Vector3d Xc = Eigen::Vector3d::Zero();
+      Eigen::Vector3d uc = Eigen::Vector3d::Zero();
+      for (int a = 0; a < k.n; ++a) {
+        Xc += mesh_.nodes.col(k.nodes[a]);
+        uc += ue.col(a);
+      }
+      Xc /= k.n;
+      uc /= k.n;
+      Vector24 up = Vector24::Zero();
+      for (int a = 0; a < k.n; ++a) {
+        up.segment<3>(3 * a) =
+            (Rt - Eigen::Matrix3d::Identity()) * (mesh_.nodes.col(k.nodes[a]) - Xc) + Rt * (ue.col(a) - uc);
+      }
+      // Several corotated layers on one element share R: sum their scaled K₀ once.
+      const Matrix24* K0 = nullptr;
+      double scale = 0.0;
+      int count = 0;
+      Matrix24 sum;
+      for (int s = begin; s < end; ++s) {
+        const int l = elem_layer_entries_[2 * s];
+        if ((only_layer >= 0 && l != only_layer) || layers_[l].formulation == ElementFormulation::kPointwise)
+          continue;
+        const int idx = elem_layer_entries_[2 * s + 1];
+        const double sl = layers_[l].points[idx].stiffening * stiffening_[e];
+        const Matrix24& Kl = layers_[l].rest_stiffness[idx].k0;
+        if (count == 0) {
+          K0 = &Kl;
+          scale = sl;
+        } else {
+          if (count == 1) sum = scale * *K0;
+          sum += sl * Kl;
+          K0 = &sum;
+          scale = 1.0;
+        }
+        ++count;
+      }
+      const Vector24 g = scale * (*K0 * up);
+      energy += 0.5 * up.dot(g);
+      for (int a = 0; a < k.n; ++a) fe.col(a) += R * g.segment<3>(3 * a);
+      if (tangent) {
+        Matrix24 t;  // K₀ blockdiag(Rᵀ)
+        for (int b = 0; b < k.n; ++b) t.middleCols<3>(3 * b) = K0->middleCols<3>(3 * b).lazyProduct(Rt);
+        const Eigen::Matrix3d sR = scale * R;
+        for (int a = 0; a < k.n; ++a) {
+          ke.middleRows<3>(3 * a).leftCols(3 * k.n) +=
+              sR.lazyProduct(t.middleRows<3>(3 * a).leftCols(3 * k.n));
+        }
+      }
+    }
+    energy_out = energy;
+    return true;
+  };
+
+  // Two phases in one parallel region: every element computes and stores its fe, ke; then every node
+  // gathers the columns it owns (its three columns of K, its force) from the elements around it. No
+  // two threads write the same entry, and each entry is summed in a fixed order (the elements of a
+  // node in index order) whatever the number of threads. Two barriers per assembly.
+  const int n = node_count();
+  f.resize(3, n);
+  double* values = tangent ? K->valuePtr() : nullptr;
+#ifdef _OPENMP
+#pragma omp parallel if (m >= kParallelElements)
+#endif
+  {
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int e = 0; e < m; ++e) {
+      try {
+        w.energy[e] = 0.0;
+        w.active[e] = element(e, w.fe[e], w.ke[e], w.energy[e]) ? 1 : 0;
+      } catch (...) {
+        // Exceptions cannot leave an OpenMP region: keep the first per element, rethrow after the loop.
+        w.active[e] = 0;
+        w.errors[e] = std::current_exception();
+      }
+    }
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int node = 0; node < n; ++node) {
+      Eigen::Vector3d fn = Eigen::Vector3d::Zero();
+      if (tangent) {
+        for (int c = 0; c < 3; ++c) {
+          const int col = 3 * node + c;
+          std::fill(values + K->outerIndexPtr()[col], values + K->outerIndexPtr()[col + 1], 0.0);
+        }
+      }
+      for (int s = w.node_elem_begin[node]; s < w.node_elem_begin[node + 1]; ++s) {
+        const int e = w.node_elem_entries[2 * s];
+        if (!w.active[e]) continue;
+        const int b = w.node_elem_entries[2 * s + 1];
+        fn -= w.fe[e].col(b);
+        if (!tangent) continue;
+        const ElementKinematics& k = kin_[e];
+        const Matrix24& ke = w.ke[e];
+        for (int a = 0; a < k.n; ++a) {
+          for (int c = 0; c < 3; ++c) {
+            double* dst = values + w.offsets[e][(a * k.n + b) * 3 + c];
+            for (int r = 0; r < 3; ++r) dst[r] += ke(3 * a + r, 3 * b + c);
           }
         }
       }
-      w.energy[e] = energy;
-    } catch (...) {
-      // Exceptions cannot leave an OpenMP region: keep the first per element, rethrow after the loop.
-      w.errors[e] = std::current_exception();
+      f.col(node) = fn;
     }
   }
 
@@ -841,7 +910,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       std::rethrow_exception(error);
     }
   }
-  // Serial scatter: cheap next to the element loop and free of write conflicts.
   int bad = -1;
   for (int e = 0; e < m; ++e) {
     if (w.bad_point[e] >= 0) {
@@ -850,25 +918,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     }
   }
   if (bad >= 0) throw InvertedElementError(bad, w.bad_point[bad], w.bad_det[bad]);
-  f.setZero(3, node_count());
   double energy = 0.0;
-  if (tangent) std::fill(K->valuePtr(), K->valuePtr() + K->nonZeros(), 0.0);
-  for (int e = 0; e < m; ++e) {
-    const ElementKinematics& k = kin_[e];
-    energy += w.energy[e];
-    for (int a = 0; a < k.n; ++a) f.col(k.nodes[a]) -= w.fe[e].col(a);
-    if (!tangent) continue;
-    double* values = K->valuePtr();
-    const Matrix24& ke = w.ke[e];
-    for (int a = 0; a < k.n; ++a) {
-      for (int b = 0; b < k.n; ++b) {
-        for (int c = 0; c < 3; ++c) {
-          double* dst = values + w.offsets[e][(a * k.n + b) * 3 + c];
-          for (int r = 0; r < 3; ++r) dst[r] += ke(3 * a + r, 3 * b + c);
-        }
-      }
-    }
-  }
+  for (int e = 0; e < m; ++e) energy += w.energy[e];
   return energy;
 }
 
@@ -919,16 +970,36 @@ void FemModel::evaluate(const Eigen::Matrix3Xd& x, const Eigen::Matrix3Xd& v, Ev
 double FemModel::min_det_f(const Eigen::Matrix3Xd& x, int* element) const {
   double best = std::numeric_limits<double>::infinity();
   int where = -1;
-  for (int e = 0; e < mesh_.element_count(); ++e) {
-    const ElementKinematics& k = kin_[e];
-    Matrix38 ue = Matrix38::Zero();
-    for (int a = 0; a < k.n; ++a) ue.col(a) = x.col(k.nodes[a]) - mesh_.nodes.col(k.nodes[a]);
-    for (int q = 0; q < k.nq; ++q) {
-      const double J = (Eigen::Matrix3d::Identity() + ue * k.grad[q].transpose()).determinant();
-      if (J < best) {
-        best = J;
-        where = e;
+  const int m = mesh_.element_count();
+#ifdef _OPENMP
+#pragma omp parallel if (m >= kParallelElements)
+#endif
+  {
+    // Per-thread minimum, merged with the lowest element index winning ties: the same answer as a
+    // serial scan whatever the thread count.
+    double local = std::numeric_limits<double>::infinity();
+    int local_where = -1;
+#ifdef _OPENMP
+#pragma omp for schedule(static) nowait
+#endif
+    for (int e = 0; e < m; ++e) {
+      const ElementKinematics& k = kin_[e];
+      Matrix38 ue = Matrix38::Zero();
+      for (int a = 0; a < k.n; ++a) ue.col(a) = x.col(k.nodes[a]) - mesh_.nodes.col(k.nodes[a]);
+      for (int q = 0; q < k.nq; ++q) {
+        const double J = (Eigen::Matrix3d::Identity() + ue * k.grad[q].transpose()).determinant();
+        if (J < local) {
+          local = J;
+          local_where = e;
+        }
       }
+    }
+#ifdef _OPENMP
+#pragma omp critical(glossa_fem_min_det_f)
+#endif
+    if (local_where >= 0 && (local < best || (local == best && local_where < where))) {
+      best = local;
+      where = local_where;
     }
   }
   if (element != nullptr) *element = where;

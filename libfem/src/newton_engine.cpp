@@ -49,6 +49,26 @@ void NewtonEngine::setup() {
   mask_ = model_.constrained_dof_mask();
   free_ = Eigen::VectorXd::Ones(n_) - mask_;
   have_fields_ = model_.force_field_count() > 0;
+  if (masked_version_ != model_.pattern_version() || masked_for_.size() != n_ || masked_for_ != mask_) {
+    masked_offdiag_.clear();
+    masked_diag_.clear();
+    const int* outer = A_.outerIndexPtr();
+    const int* inner = A_.innerIndexPtr();
+    for (int col = 0; col < n_; ++col) {
+      for (int p = outer[col]; p < outer[col + 1]; ++p) {
+        if (mask_(col) == 0.0 && mask_(inner[p]) == 0.0) continue;
+        (inner[p] == col ? masked_diag_ : masked_offdiag_).push_back(p);
+      }
+    }
+    masked_for_ = mask_;
+    masked_version_ = model_.pattern_version();
+  }
+  const bool lumped = model_.mass_form() == MassForm::kLumped;
+  if (lumped != lumped_ || mass_diag_version_ != model_.pattern_version()) {
+    lumped_ = lumped;
+    mass_diag_version_ = model_.pattern_version();
+    if (lumped_) mass_diag_ = model_.mass_matrix().diagonal();
+  }
 }
 
 void NewtonEngine::define(ProblemKind kind, double h, double load_scale, const Eigen::Matrix3Xd& x0,
@@ -118,12 +138,21 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
   switch (kind_) {
     case ProblemKind::kBackwardEuler:
       work_x_ = (work_v_ - v0_) / h_;
-      r_plain_.noalias() += M * work_x_;
-      r_plain_.noalias() += Dray_ * work_v_;
       break;
     case ProblemKind::kNewmark:
       work_x_ = 4.0 / (h_ * h_) * (d_ - h_ * v0_) - a0_;
-      r_plain_.noalias() += M * work_x_;
+      break;
+    case ProblemKind::kStatic:
+      break;
+  }
+  switch (kind_) {
+    case ProblemKind::kBackwardEuler:
+    case ProblemKind::kNewmark:
+      if (lumped_) {
+        r_plain_ += mass_diag_.cwiseProduct(work_x_);
+      } else {
+        r_plain_.noalias() += M * work_x_;
+      }
       r_plain_.noalias() += Dray_ * work_v_;
       break;
     case ProblemKind::kStatic:
@@ -147,16 +176,20 @@ void NewtonEngine::assemble_matrix() {
     cd = 2.0 / h_;
   }
   const Eigen::SparseMatrix<double>& M = model_.mass_matrix();
-  A_.coeffs() = K_.coeffs();
-  if (cm != 0.0) A_.coeffs() += cm * M.coeffs() + cd * Dray_.coeffs();
-  if (have_fields_) A_.coeffs() += Kf_.coeffs() + cd * Df_.coeffs();
-  // Constrained DOFs: identity rows and columns (their correction is zero).
-  for (int col = 0; col < A_.outerSize(); ++col) {
-    const bool cfix = mask_(col) != 0.0;
-    for (Eigen::SparseMatrix<double>::InnerIterator it(A_, col); it; ++it) {
-      if (cfix || mask_(it.row()) != 0.0) it.valueRef() = (it.row() == col) ? 1.0 : 0.0;
-    }
+  // One pass over the values for each case (the step matrix has ~2e5 of them for the tongue).
+  if (cm != 0.0 && have_fields_) {
+    A_.coeffs() = K_.coeffs() + cm * M.coeffs() + cd * Dray_.coeffs() + Kf_.coeffs() + cd * Df_.coeffs();
+  } else if (cm != 0.0) {
+    A_.coeffs() = K_.coeffs() + cm * M.coeffs() + cd * Dray_.coeffs();
+  } else if (have_fields_) {
+    A_.coeffs() = K_.coeffs() + Kf_.coeffs();
+  } else {
+    A_.coeffs() = K_.coeffs();
   }
+  // Constrained DOFs: identity rows and columns (their correction is zero).
+  double* values = A_.valuePtr();
+  for (int p : masked_offdiag_) values[p] = 0.0;
+  for (int p : masked_diag_) values[p] = 1.0;
   factor_current_ = false;
   ++factor_age_;
 }
@@ -174,7 +207,7 @@ bool NewtonEngine::factor(NewtonResult& result) {
 }
 
 bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                                NewtonResult& result) {
+                                NewtonResult& result, const Eigen::VectorXd* guess) {
   const bool reuse = settings.max_factor_age > 0 && factored_ && !factor_current_ &&
                      factor_age_ <= settings.max_factor_age &&
                      solver_.status() == FactorizationStatus::kPositiveDefinite;
@@ -187,12 +220,27 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
   }
   // Conjugate gradients on the current (SPD) step matrix, preconditioned by the factor of an earlier
   // one: the step matrix changes little between steps, so a few back-solves replace a factorisation.
+  // Started from `guess` when it leaves a smaller residual than zero does (the motion of the previous
+  // step predicts this one's), else from x = P⁻¹b, the preconditioner's own answer.
   const auto t0 = Clock::now();
   const double bnorm = b.norm();
-  solver_.solve(b, x);
-  cg_r_ = b;
-  cg_r_.noalias() -= A_ * x;
-  bool converged = cg_r_.norm() <= settings.cg_tolerance * bnorm;
+  const double tol = settings.cg_tolerance * bnorm;
+  bool converged = false;
+  bool started = false;
+  if (guess != nullptr) {
+    cg_r_ = b;
+    cg_r_.noalias() -= A_ * *guess;
+    if (cg_r_.norm() < bnorm) {
+      x = *guess;
+      started = true;
+    }
+  }
+  if (!started) {
+    solver_.solve(b, x);
+    cg_r_ = b;
+    cg_r_.noalias() -= A_ * x;
+  }
+  converged = cg_r_.norm() <= tol;
   if (!converged) {
     solver_.solve(cg_r_, cg_z_);
     cg_p_ = cg_z_;
@@ -205,7 +253,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
       x += alpha * cg_p_;
       cg_r_ -= alpha * cg_q_;
       ++result.cg_iterations;
-      if (cg_r_.norm() <= settings.cg_tolerance * bnorm) {
+      if (cg_r_.norm() <= tol) {
         converged = true;
         break;
       }
@@ -301,7 +349,16 @@ bool NewtonEngine::direction(const NewtonSettings& settings, const std::vector<C
   const int m = static_cast<int>(contacts.size());
   if (m > 0 && !factor_current_ && !factor(result)) return false;
   work_x_ = -r_plain_;
-  if (!solve_system(settings, work_x_, delta_, result)) return false;
+  // From the start-of-step state the previous motion predicts the correction: d ≈ h v₀ (backward Euler)
+  // or h v₀ + ½h² a₀ (Newmark) on the free DOFs.
+  const Eigen::VectorXd* guess = nullptr;
+  if (first_iteration_ && kind_ != ProblemKind::kStatic && v0_.squaredNorm() > 0.0) {
+    guess_ = h_ * v0_;
+    if (kind_ == ProblemKind::kNewmark) guess_ += 0.5 * h_ * h_ * a0_;
+    guess_ = guess_.cwiseProduct(free_);
+    guess = &guess_;
+  }
+  if (!solve_system(settings, work_x_, delta_, result, guess)) return false;
   const auto t0 = Clock::now();
   delta_ = delta_.cwiseProduct(free_);
   if (m > 0) {
@@ -362,6 +419,7 @@ NewtonResult NewtonEngine::solve(const NewtonSettings& settings,
     return result;
   }
   for (int it = 1; it <= settings.max_iterations; ++it) {
+    first_iteration_ = it == 1;
     if (!have_matrix_at_d_ && !evaluate(true, result)) {
       result.termination = SolverTermination::kInverted;
       return result;

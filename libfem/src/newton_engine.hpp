@@ -84,7 +84,7 @@ class NewtonEngine {
   // Solves A x = b: directly when the factor is current, else by CG preconditioned with the old factor
   // (refactoring when CG does not converge). Returns false when no factor can be computed.
   bool solve_system(const NewtonSettings& settings, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                    NewtonResult& result);
+                    NewtonResult& result, const Eigen::VectorXd* guess);
   bool direction(const NewtonSettings& settings, const std::vector<ContactConstraint>& contacts,
                  NewtonResult& result);  // delta_ from r_
   void current_velocity(const Eigen::VectorXd& d, Eigen::VectorXd& v) const;
@@ -107,7 +107,17 @@ class NewtonEngine {
   bool dray_ready_ = false;
   bool factor_current_ = false;  // the factor is of the current A_
   int factor_age_ = 0;           // matrices assembled since the last factorisation
-  Eigen::VectorXd cg_r_, cg_z_, cg_p_, cg_q_;
+  Eigen::VectorXd cg_r_, cg_z_, cg_p_, cg_q_, guess_;
+  bool first_iteration_ = false;  // the Newton iteration from the start-of-step state
+  // Value indices of the step matrix in constrained rows/columns (set to 0) and on their diagonal (set
+  // to 1), recomputed when the pattern or the constraint mask changes.
+  std::vector<int> masked_offdiag_, masked_diag_;
+  Eigen::VectorXd masked_for_;  // the mask the index lists were built for
+  int masked_version_ = -1;
+  // Diagonal of a lumped mass matrix (M v as a vector product instead of a sparse one).
+  Eigen::VectorXd mass_diag_;
+  bool lumped_ = false;
+  int mass_diag_version_ = -1;
   Eigen::VectorXi in_set_;
   // contact
   Eigen::MatrixXd Nt_, Y_;  // 3n × m (masked) and A⁻¹ Nᵀ

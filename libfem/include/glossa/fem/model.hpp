@@ -326,6 +326,9 @@ class FemModel {
   double time_ = 0.0;
   Eigen::SparseMatrix<double> pattern_;
   Eigen::SparseMatrix<double> mass_;
+  Eigen::Matrix3Xd gravity_load_;  // M (1 ⊗ g) for gravity_load_g_, valid until the mass changes
+  Eigen::Vector3d gravity_load_g_ = Eigen::Vector3d::Zero();
+  bool gravity_load_valid_ = false;
   bool pattern_dirty_ = true;
   bool mass_dirty_ = true;
   int pattern_version_ = 0;
