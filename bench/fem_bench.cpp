@@ -115,7 +115,7 @@ const std::vector<Eigen::Matrix3Xd>& direct_trajectory(Tissue tissue, NewtonMode
 // cg_tolerance: relative residual of the factor-reuse CG. compare: also report the largest node distance
 // [m] from the direct-solve trajectory over all steps (max_node_diff_m).
 void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int factor_age = 0,
-              double cg_tolerance = 1e-8, bool compare = false) {
+              double cg_tolerance = 1e-8, bool compare = false, int cg_budget = 0) {
   std::string why;
   auto model = make_tongue(tissue, &why);
   if (!model) {
@@ -127,11 +127,16 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
   options.relative_tolerance = 1e-6;
   options.max_factor_age = factor_age;
   options.cg_tolerance = cg_tolerance;
+  options.refactor_cg_budget = cg_budget;
   ImplicitIntegrator integrator(*model, options);
   StepSummary summary;
   summary.residual_norms.reserve(64);
   const std::vector<Eigen::Matrix3Xd>* reference = compare ? &direct_trajectory(tissue, mode) : nullptr;
-  double max_diff = 0.0;
+  // The linearised step's own error: its distance from the full-Newton trajectory.
+  const std::vector<Eigen::Matrix3Xd>* newton = compare && mode == NewtonMode::kLinearized
+                                                    ? &direct_trajectory(tissue, NewtonMode::kFullNewton)
+                                                    : nullptr;
+  double max_diff = 0.0, max_newton_diff = 0.0;
   double wall = 0.0, assembly = 0.0, factor = 0.0;
   long iterations = 0, steps = 0, failures = 0, factorizations = 0, cg = 0;
   double sag = 0.0, min_det = 1.0;
@@ -149,6 +154,10 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
       min_det = std::min(min_det, summary.min_det_f);
       if (reference != nullptr) {
         max_diff = std::max(max_diff, (model->positions() - (*reference)[s]).cwiseAbs().maxCoeff());
+      }
+      if (newton != nullptr) {
+        max_newton_diff =
+            std::max(max_newton_diff, (model->positions() - (*newton)[s]).cwiseAbs().maxCoeff());
       }
       ++steps;
     }
@@ -170,6 +179,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
   state.counters["min_det_F"] = min_det;
   state.counters["rejected_steps"] = static_cast<double>(failures);
   if (reference != nullptr) state.counters["max_node_diff_m"] = max_diff;
+  if (newton != nullptr) state.counters["max_node_diff_full_newton_m"] = max_newton_diff;
 }
 
 void BM_TongueCorotatedLinearized(benchmark::State& state) {
@@ -201,15 +211,16 @@ void BM_TongueCorotatedElementLinearizedFactorReuse(benchmark::State& state) {
   simulate(state, Tissue::kCorotatedElement, NewtonMode::kLinearized, 20);
 }
 
-// Factor reuse with the CG tolerance (relative residual 10^-arg0) and the largest factor age (arg1) as
-// arguments, compared node by node with the direct-solve trajectory.
+// Factor reuse with the CG tolerance (relative residual 10^-arg0), the largest factor age (arg1) and the
+// CG budget per factorisation (arg2, 0 = none) as arguments, compared node by node with the
+// direct-solve trajectory (max_node_diff_m) and with the full-Newton one (max_node_diff_full_newton_m).
 void BM_TongueMooneyRivlinLinearizedReuseTolerance(benchmark::State& state) {
   simulate(state, Tissue::kMooneyRivlin, NewtonMode::kLinearized, static_cast<int>(state.range(1)),
-           std::pow(10.0, -state.range(0)), true);
+           std::pow(10.0, -state.range(0)), true, static_cast<int>(state.range(2)));
 }
 void BM_TongueCorotatedElementLinearizedReuseTolerance(benchmark::State& state) {
   simulate(state, Tissue::kCorotatedElement, NewtonMode::kLinearized, static_cast<int>(state.range(1)),
-           std::pow(10.0, -state.range(0)), true);
+           std::pow(10.0, -state.range(0)), true, static_cast<int>(state.range(2)));
 }
 
 // One assembly of forces and tangent at a deformed state (the 1 s Mooney-Rivlin sag).
@@ -276,11 +287,13 @@ BENCHMARK(BM_TongueMooneyRivlinFullNewtonFactorReuse)->Unit(benchmark::kMillisec
 BENCHMARK(BM_TongueCorotatedElementLinearized)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueCorotatedElementLinearizedFactorReuse)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueMooneyRivlinLinearizedReuseTolerance)
-    ->ArgsProduct({{3, 4, 6, 8}, {5, 10, 20, 40}})
+    ->ArgsProduct({{3, 4, 6, 8}, {5, 10, 20, 40}, {0}})
+    ->ArgsProduct({{4}, {100}, {6, 9, 12, 18}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK(BM_TongueCorotatedElementLinearizedReuseTolerance)
-    ->ArgsProduct({{3, 4, 6, 8}, {5, 10, 20, 40}})
+    ->ArgsProduct({{3, 4, 6, 8}, {5, 10, 20, 40}, {0}})
+    ->ArgsProduct({{4}, {100}, {6, 9, 12, 18}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK(BM_TongueAssembly)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);

@@ -39,6 +39,8 @@ bool ImplicitIntegratorOptions::is_valid(std::string* why) const {
     reason = "max_factor_age must be >= 0";
   } else if (!(cg_tolerance > 0.0) || max_cg_iterations < 1) {
     reason = "cg_tolerance must be > 0 and max_cg_iterations >= 1";
+  } else if (refactor_cg_budget < 0) {
+    reason = "refactor_cg_budget must be >= 0";
   } else if (max_contact_iterations < 1) {
     reason = "max_contact_iterations must be >= 1";
   } else if (!line_search.is_valid(&reason)) {
@@ -207,6 +209,7 @@ void ImplicitIntegrator::step(double h, StepSummary& summary) {
   settings.max_factor_age = options_.max_factor_age;
   settings.cg_tolerance = options_.cg_tolerance;
   settings.max_cg_iterations = options_.max_cg_iterations;
+  settings.refactor_cg_budget = options_.refactor_cg_budget;
 
   SolverTermination last = SolverTermination::kNotRun;
   for (int halving = 0; halving <= options_.max_step_halvings; ++halving) {

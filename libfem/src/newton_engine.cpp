@@ -203,6 +203,7 @@ bool NewtonEngine::factor(NewtonResult& result) {
   factored_ = result.factorization != FactorizationStatus::kFailed;
   factor_current_ = factored_;
   factor_age_ = 0;
+  cg_since_factor_ = 0;
   return factored_;
 }
 
@@ -210,6 +211,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
                                 NewtonResult& result, const Eigen::VectorXd* guess) {
   const bool reuse = settings.max_factor_age > 0 && factored_ && !factor_current_ &&
                      factor_age_ <= settings.max_factor_age &&
+                     (settings.refactor_cg_budget == 0 || cg_since_factor_ < settings.refactor_cg_budget) &&
                      solver_.status() == FactorizationStatus::kPositiveDefinite;
   if (!reuse) {
     if (!factor_current_ && !factor(result)) return false;
@@ -253,6 +255,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
       x += alpha * cg_p_;
       cg_r_ -= alpha * cg_q_;
       ++result.cg_iterations;
+      ++cg_since_factor_;
       if (cg_r_.norm() <= tol) {
         converged = true;
         break;

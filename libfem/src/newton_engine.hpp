@@ -30,6 +30,7 @@ struct NewtonSettings {
   int max_factor_age = 0;
   double cg_tolerance = 1e-10;  // relative residual of the CG solve
   int max_cg_iterations = 20;   // beyond this the matrix is refactored
+  int refactor_cg_budget = 0;   // > 0: refactor once this many CG iterations used the current factor
 };
 
 struct NewtonResult {
@@ -107,6 +108,7 @@ class NewtonEngine {
   bool dray_ready_ = false;
   bool factor_current_ = false;  // the factor is of the current A_
   int factor_age_ = 0;           // matrices assembled since the last factorisation
+  int cg_since_factor_ = 0;      // CG iterations preconditioned with the current factor
   Eigen::VectorXd cg_r_, cg_z_, cg_p_, cg_q_, guess_;
   bool first_iteration_ = false;  // the Newton iteration from the start-of-step state
   // Value indices of the step matrix in constrained rows/columns (set to 0) and on their diagonal (set

@@ -66,9 +66,18 @@ struct ImplicitIntegratorOptions {
   /// always when contact constraints are present (their Schur complement needs the exact factor).
   int max_factor_age = 0;
   /// Relative residual |b − A x| ≤ cg_tolerance |b| at which the preconditioned CG solve stops.
+  /// The default is far tighter than a linearised step needs: on the tongue benchmark (1 s, 100
+  /// linearised steps) 1e-4 keeps every node within 6 nm of the direct-solve trajectory and 1e-3
+  /// within 40 nm, while the linearisation itself departs from full Newton by far more (docs/fem.md).
+  /// Each CG iteration is one back-solve with the factor plus one product with the step matrix.
   double cg_tolerance = 1e-10;
   /// CG iterations before the matrix is refactored instead.
   int max_cg_iterations = 20;
+  /// 0 (default): the factor is renewed only by max_factor_age or a failed CG. n > 0: it is also renewed
+  /// at the next step matrix once n CG iterations have been preconditioned with it. Set n to the cost of
+  /// one factorisation in CG iterations (about 12 for the tongue: 8 ms against 0.65 ms) and the CG work
+  /// per factor stays near one factorisation, whatever the motion (rent-or-buy balance).
+  int refactor_cg_budget = 0;
   /// Linear solver settings.
   SparseCholeskyOptions linear_solver;
 

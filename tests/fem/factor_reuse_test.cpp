@@ -1,0 +1,112 @@
+// Factor reuse with a CG tolerance sized for a linearised step, and the CG budget per factorisation:
+// the trajectory stays on the direct-solve one far below the mesh size and far below the linearisation
+// error of the step itself; the budget renews the factor when the preconditioned CG has done a
+// factorisation's worth of work.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "femcore_test_util.hpp"
+#include "glossa/fem/integrator.hpp"
+#include "glossa/fem/materials.hpp"
+#include "glossa/fem/model.hpp"
+
+namespace glossa::fem {
+namespace {
+
+std::unique_ptr<FemModel> sagging_block(const VolumeMesh& mesh) {
+  auto m = std::make_unique<FemModel>(mesh, 1040.0);
+  m->add_material_layer(
+      std::make_shared<MooneyRivlinMaterial>(MooneyRivlinMaterial::buchaillard_tongue(100.0)));
+  m->set_gravity(Eigen::Vector3d(0.0, 0.0, -9.81));
+  m->set_rayleigh_damping(40.0, 0.03);
+  m->fix_nodes(testing::nodes_where(mesh, 0, 0.0));
+  // A load on the free end large enough for a visibly nonlinear sag (strains of several per cent).
+  for (int i : testing::nodes_where(mesh, 0, 0.04)) m->external_forces()(2, i) = -2e-3;
+  return m;
+}
+
+struct ReuseRun {
+  double max_diff_direct = 0.0;  // [m] from the direct linearised trajectory
+  double max_diff_newton = 0.0;  // [m] of the direct linearised trajectory from full Newton
+  int factorizations = 0;
+  int cg = 0;
+  int max_cg_per_step = 0;
+};
+
+ReuseRun run(const ImplicitIntegratorOptions& reuse, int steps) {
+  const VolumeMesh mesh = testing::block_mesh(4, 2, 2, Eigen::Vector3d(0.04, 0.02, 0.02));
+  auto direct = sagging_block(mesh), reused = sagging_block(mesh), newton = sagging_block(mesh);
+  ImplicitIntegratorOptions lin, full;
+  lin.newton = NewtonMode::kLinearized;
+  full.newton = NewtonMode::kFullNewton;
+  full.relative_tolerance = 1e-10;
+  ImplicitIntegrator id(*direct, lin), ir(*reused, reuse), in(*newton, full);
+  StepSummary s;
+  ReuseRun out;
+  for (int step = 0; step < steps; ++step) {
+    id.step(0.01, s);
+    EXPECT_TRUE(s.success()) << s.brief_report();
+    in.step(0.01, s);
+    EXPECT_TRUE(s.success()) << s.brief_report();
+    ir.step(0.01, s);
+    EXPECT_TRUE(s.success()) << s.brief_report();
+    out.factorizations += s.factorizations;
+    out.cg += s.cg_iterations;
+    out.max_cg_per_step = std::max(out.max_cg_per_step, s.cg_iterations);
+    out.max_diff_direct =
+        std::max(out.max_diff_direct, (reused->positions() - direct->positions()).cwiseAbs().maxCoeff());
+    out.max_diff_newton =
+        std::max(out.max_diff_newton, (newton->positions() - direct->positions()).cwiseAbs().maxCoeff());
+  }
+  return out;
+}
+
+TEST(FactorReuse, LooseCgToleranceStaysOnTheDirectTrajectory) {
+  ImplicitIntegratorOptions reuse;
+  reuse.newton = NewtonMode::kLinearized;
+  reuse.max_factor_age = 20;
+  double previous = 1.0;
+  for (double tol : {1e-3, 1e-4, 1e-6}) {
+    reuse.cg_tolerance = tol;
+    const ReuseRun r = run(reuse, 60);
+    std::printf(
+        "[ reuse ] cg_tolerance %.0e: max node distance from direct %.2e m, linearisation error %.2e m, "
+        "%d factorisations, %d CG iterations in 60 steps\n",
+        tol, r.max_diff_direct, r.max_diff_newton, r.factorizations, r.cg);
+    // Far below the element size (1 cm), within the 1e-6 m the benchmark promises, and far below what
+    // the linearisation itself costs (0.4 mm here).
+    EXPECT_LT(r.max_diff_direct, 1e-6);
+    EXPECT_LT(r.max_diff_direct, 1e-2 * r.max_diff_newton);
+    EXPECT_LE(r.max_diff_direct, previous);
+    EXPECT_LE(r.factorizations, 6);
+    previous = r.max_diff_direct;
+  }
+}
+
+TEST(FactorReuse, CgBudgetRenewsTheFactor) {
+  ImplicitIntegratorOptions reuse;
+  reuse.newton = NewtonMode::kLinearized;
+  reuse.max_factor_age = 1000;
+  reuse.cg_tolerance = 1e-8;
+  reuse.refactor_cg_budget = 5;
+  const ReuseRun r = run(reuse, 60);
+  std::printf("[ reuse ] CG budget 5: %d factorisations, %d CG iterations in 60 steps\n", r.factorizations,
+              r.cg);
+  // The factor is renewed at the first step matrix after the budget is spent: each factor serves at
+  // most budget + one step's iterations.
+  EXPECT_GE(r.factorizations, 2);
+  EXPECT_LE(r.cg, r.factorizations * (reuse.refactor_cg_budget + r.max_cg_per_step));
+  EXPECT_LT(r.max_diff_direct, 1e-9);
+  ImplicitIntegratorOptions bad = reuse;
+  bad.refactor_cg_budget = -1;
+  std::string why;
+  EXPECT_FALSE(bad.is_valid(&why));
+  EXPECT_NE(why.find("refactor_cg_budget"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace glossa::fem
