@@ -247,13 +247,8 @@ void BM_TongueAssembly(benchmark::State& state) {
 
 // One numeric CHOLMOD factorisation of the backward Euler step matrix M/h² + D/h + K (symbolic analysis
 // done once outside the loop).
-void BM_TongueFactorization(benchmark::State& state) {
-  std::string why;
-  auto model = make_tongue(Tissue::kMooneyRivlin, &why);
-  if (!model) {
-    state.SkipWithError(why.c_str());
-    return;
-  }
+// The backward Euler step matrix M/h² + D/h + K of the tongue at rest, constrained DOFs eliminated.
+Eigen::SparseMatrix<double> step_matrix(FemModel* model) {
   Eigen::Matrix3Xd f;
   Eigen::SparseMatrix<double> K = model->pattern();
   model->elastic_forces(model->positions(), f, &K);
@@ -267,6 +262,17 @@ void BM_TongueFactorization(benchmark::State& state) {
       if (mask(col) != 0.0 || mask(it.row()) != 0.0) it.valueRef() = it.row() == col ? 1.0 : 0.0;
     }
   }
+  return A;
+}
+
+void BM_TongueFactorization(benchmark::State& state) {
+  std::string why;
+  auto model = make_tongue(Tissue::kMooneyRivlin, &why);
+  if (!model) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  const Eigen::SparseMatrix<double> A = step_matrix(model.get());
   SparseCholesky chol;
   chol.analyze(A);
   for (auto _ : state) {
@@ -276,6 +282,61 @@ void BM_TongueFactorization(benchmark::State& state) {
   state.counters["nnz_A"] = static_cast<double>(A.nonZeros());
   state.counters["nnz_L"] = static_cast<double>(chol.factor_nonzeros());
   state.SetLabel(to_string(chol.status()));
+}
+
+// The floor of one preconditioned CG iteration: one forward/backward solve pair with the factor
+// (arg 1: supernodal, as the integrators use; arg 0: simplicial LLᵀ of the same ordering).
+void BM_TongueCgIterationParts(benchmark::State& state) {
+  std::string why;
+  auto model = make_tongue(Tissue::kMooneyRivlin, &why);
+  if (!model) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  const Eigen::SparseMatrix<double> A = step_matrix(model.get());
+  SparseCholeskyOptions options;
+  options.supernodal = state.range(0) != 0;
+  SparseCholesky chol(options);
+  chol.analyze(A);
+  chol.factorize(A);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(A.rows());
+  Eigen::VectorXd x;
+  for (auto _ : state) {
+    chol.solve(b, x);
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["nnz_L"] = static_cast<double>(chol.factor_nonzeros());
+  state.SetLabel(options.supernodal ? "supernodal solve pair" : "simplicial solve pair");
+}
+
+// One product with the step matrix (the other half of a CG iteration).
+void BM_TongueStepMatrixProduct(benchmark::State& state) {
+  std::string why;
+  auto model = make_tongue(Tissue::kMooneyRivlin, &why);
+  if (!model) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  const Eigen::SparseMatrix<double> A = step_matrix(model.get());
+  const Eigen::VectorXd p = Eigen::VectorXd::Ones(A.rows());
+  Eigen::VectorXd q(A.rows());
+  for (auto _ : state) {
+    q.noalias() = A * p;
+    benchmark::DoNotOptimize(q.data());
+  }
+}
+
+// The fastest settings found (docs/fem.md): factor reuse with CG to 1e-4 relative (within 10 nm of the
+// direct trajectory over 1 s, against 6-19 µm of linearisation error), the factor renewed after 12 CG
+// iterations (about one factorisation's worth), age limit out of the way.
+void simulate_fast(benchmark::State& state, Tissue tissue) {
+  simulate(state, tissue, NewtonMode::kLinearized, 100, 1e-4, false, 12);
+}
+void BM_TongueCorotatedElementLinearizedFast(benchmark::State& state) {
+  simulate_fast(state, Tissue::kCorotatedElement);
+}
+void BM_TongueMooneyRivlinLinearizedFast(benchmark::State& state) {
+  simulate_fast(state, Tissue::kMooneyRivlin);
 }
 
 BENCHMARK(BM_TongueCorotatedLinearized)->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -298,6 +359,10 @@ BENCHMARK(BM_TongueCorotatedElementLinearizedReuseTolerance)
     ->Iterations(1);
 BENCHMARK(BM_TongueAssembly)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TongueFactorization)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TongueCgIterationParts)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TongueStepMatrixProduct)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TongueCorotatedElementLinearizedFast)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_TongueMooneyRivlinLinearizedFast)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

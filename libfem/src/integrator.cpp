@@ -212,6 +212,7 @@ void ImplicitIntegrator::step(double h, StepSummary& summary) {
   settings.refactor_cg_budget = options_.refactor_cg_budget;
 
   SolverTermination last = SolverTermination::kNotRun;
+  double end_min_det = 0.0;  // of the last substep, when the engine checked it
   for (int halving = 0; halving <= options_.max_step_halvings; ++halving) {
     const int nsub = 1 << halving;
     const double hs = h / nsub;
@@ -246,6 +247,7 @@ void ImplicitIntegrator::step(double h, StepSummary& summary) {
       if (r.factorizations > 0) summary.factorization = r.factorization;
       if (r.inverted_element >= 0) summary.inverted_element = r.inverted_element;
       last = r.termination;
+      end_min_det = r.end_min_det_f;
       const bool accept = is_success(r.termination) ||
                           (r.termination == SolverTermination::kMaxIterations && options_.accept_unconverged);
       if (!accept) {
@@ -270,7 +272,9 @@ void ImplicitIntegrator::step(double h, StepSummary& summary) {
     im.lambda = im.engine.contact_forces();
     summary.active_contacts = im.engine.active_contacts();
     if (im.projection) im.projection(model_.time(), model_.positions(), model_.velocities());
-    summary.min_det_f = model_.min_det_f(model_.positions());
+    // The linearised solve already checked det F at the end state; a projection may have moved nodes.
+    summary.min_det_f =
+        (end_min_det > 0.0 && !im.projection) ? end_min_det : model_.min_det_f(model_.positions());
   } else {
     im.lambda.setZero(static_cast<int>(im.contacts.size()));
   }

@@ -793,8 +793,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     if (any_element) {
       // Stiffness warping: f = R K₀ u', u' = Rᵀ(x − x_c) − (X − X_c), K = R K₀ Rᵀ. Centroid-relative
       // coordinates (K₀ annihilates translations) and displacements keep round-off small.
-      const Eigen::Matrix3d R = polar_rotation(Eigen::Matrix3d::Identity() +
-                                               ue.leftCols(k.n) * k.grad_mean.leftCols(k.n).transpose());
+      // ue and grad_mean are zero beyond column n: the fixed-size 3×8 product is exact and inlined.
+      const Eigen::Matrix3d R = polar_rotation(Eigen::Matrix3d::Identity() + ue * k.grad_mean.transpose());
       const Eigen::Matrix3d Rt = R.transpose();
       Eigen::Vector3d Xc = Eigen::Vector3d::Zero();
       Eigen::Vector3d uc = Eigen::Vector3d::Zero();

@@ -451,6 +451,7 @@ NewtonResult NewtonEngine::solve(const NewtonSettings& settings,
         result.termination = SolverTermination::kInverted;
         return result;
       }
+      result.end_min_det_f = det;
       result.termination = SolverTermination::kLinearized;
       return result;
     }

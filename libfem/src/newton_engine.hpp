@@ -39,6 +39,7 @@ struct NewtonResult {
   int line_search_evaluations = 0;
   int inverted_element = -1;
   double inverted_det = 1.0;
+  double end_min_det_f = 0.0;  // > 0: smallest det F at the end state, when the solve computed it
   FactorizationStatus factorization = FactorizationStatus::kNotFactored;
   bool indefinite_seen = false;
   double assembly_seconds = 0.0;
