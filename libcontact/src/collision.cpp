@@ -4,6 +4,7 @@
 #include <cmath>
 #include <glossa/contact/collision.hpp>
 #include <glossa/contact/triangle_intersection.hpp>
+#include <limits>
 #include <stdexcept>
 
 namespace glossa::contact {
@@ -98,21 +99,36 @@ inline bool nodes_disjoint(const MeshBvh::Node& x, const MeshBvh::Node& y, bool 
 // separates are the nine edge-edge axes tried, in order, and the first gap that separates is returned.
 // An edge-edge axis a_i x b_j has length sqrt(1 - R_ij^2) <= 1, so its unnormalised gap is at most the
 // gap along the unit axis, hence also a lower bound. kAxisSlack only enlarges the projected radii.
+// Written out in scalars: it is the inner loop of FrontCollider, and Eigen's fixed-size expressions
+// compiled to about twice the instructions.
 double box_gap(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, const Eigen::Vector3d& a,
                const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre, const Eigen::Vector3d& b) {
-  const Eigen::Vector3d T = x_axis.transpose() * (y_centre - x_centre);
-  const Eigen::Matrix3d R = x_axis.transpose() * y_axis;
-  const Eigen::Matrix3d Rf = R.cwiseAbs().array() + kAxisSlack;
-  const Eigen::Vector3d gap_x = T.cwiseAbs() - (a + Rf * b);
-  const Eigen::Vector3d gap_y = (R.transpose() * T).cwiseAbs() - (Rf.transpose() * a + b);
-  const double gap = std::max(gap_x.maxCoeff(), gap_y.maxCoeff());
+  const double* X = x_axis.data();  // column-major: axis i is X[3i .. 3i+2]
+  const double* Y = y_axis.data();
+  const double d0 = y_centre[0] - x_centre[0], d1 = y_centre[1] - x_centre[1], d2 = y_centre[2] - x_centre[2];
+  double T[3], R[3][3], Rf[3][3];
+  for (int i = 0; i < 3; ++i) T[i] = X[3 * i] * d0 + X[3 * i + 1] * d1 + X[3 * i + 2] * d2;
+  for (int i = 0; i < 3; ++i) {
+    const double* xi = X + 3 * i;
+    for (int j = 0; j < 3; ++j) {
+      const double* yj = Y + 3 * j;
+      R[i][j] = xi[0] * yj[0] + xi[1] * yj[1] + xi[2] * yj[2];
+      Rf[i][j] = std::abs(R[i][j]) + kAxisSlack;
+    }
+  }
+  double gap = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i)
+    gap = std::max(gap, std::abs(T[i]) - (a[i] + b[0] * Rf[i][0] + b[1] * Rf[i][1] + b[2] * Rf[i][2]));
+  for (int j = 0; j < 3; ++j)
+    gap = std::max(gap, std::abs(T[0] * R[0][j] + T[1] * R[1][j] + T[2] * R[2][j]) -
+                            (a[0] * Rf[0][j] + a[1] * Rf[1][j] + a[2] * Rf[2][j] + b[j]));
   if (gap > 0.0) return gap;
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-      const double g = std::abs(T[i2] * R(i1, j) - T[i1] * R(i2, j)) -
-                       (a[i1] * Rf(i2, j) + a[i2] * Rf(i1, j) + b[j1] * Rf(i, j2) + b[j2] * Rf(i, j1));
+      const double g = std::abs(T[i2] * R[i1][j] - T[i1] * R[i2][j]) -
+                       (a[i1] * Rf[i2][j] + a[i2] * Rf[i1][j] + b[j1] * Rf[i][j2] + b[j2] * Rf[i][j1]);
       if (g > 0.0) return g;
     }
   }
@@ -133,6 +149,24 @@ inline double node_gap(const MeshBvh::Node& x, const MeshBvh::Node& y, bool iden
   }
   return identity ? box_gap(x.box.axis, x.box.To, x.box.extent, y.box.axis, y_centre, y.box.extent)
                   : box_gap(x.box.axis, x.box.To, x.box.extent, R * y.box.axis, y_centre, y.box.extent);
+}
+
+// Lower bound on the distance between triangles (a0, a1, a2) and (b0, b1, b2) when one lies strictly on
+// one side of the other's plane (> 0: the smallest distance of its corners to that plane, which bounds
+// the distance to the plane and so to the other triangle), or a value <= 0 when neither plane separates
+// them. Zero-area triangles give no plane.
+double triangle_plane_gap(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
+                          const Eigen::Vector3d& b0, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
+  auto side = [](const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
+                 const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, const Eigen::Vector3d& q2) {
+    const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0);
+    const double len = n.norm();
+    if (!(len > 0.0)) return -std::numeric_limits<double>::infinity();
+    const double s0 = n.dot(q0 - p0), s1 = n.dot(q1 - p0), s2 = n.dot(q2 - p0);
+    const double lo = std::min({s0, s1, s2}), hi = std::max({s0, s1, s2});
+    return std::max(lo, -hi) / len;
+  };
+  return std::max(side(a0, a1, a2, b0, b1, b2), side(b0, b1, b2, a0, a1, a2));
 }
 
 // The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
@@ -651,18 +685,49 @@ void FrontCollider::process(int i, int j) {
   const MeshBvh::Node& na = qa_->node(i);
   const MeshBvh::Node& nb = b_->node(j);
   if (na.face >= 0 ? ignored_[na.face] != 0 : all_ignored_[i] != 0) return;
-  const double gap = node_gap(na, nb, identity_, R_, t_);
-  if (gap > 0.0) {
-    const double usable = gap - kGapSafety * (gap + na.radius + nb.radius);
-    next_.push_back({i, j, clock_[i] + usable, 0});
-    return;
-  }
+  // A pair counts as separated only when its gap exceeds the safety allowance, so that pairs closer than
+  // that are decided by the triangle test, as in collide().
+  auto usable = [&](double gap) { return gap - kGapSafety * (std::abs(gap) + na.radius + nb.radius); };
   const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
   if (leaf_a && leaf_b) {
-    ++result_->triangle_tests;
-    const bool hit = faces_intersect(*qa_, *b_, identity_, R_, t_, na.face, nb.face);
-    next_.push_back({i, j, clock_[i], hit ? 2 : 1});
-    if (hit) result_->pairs.push_back({na.face, nb.face});
+    // Leaf pairs: the spheres, then the planes of the two triangles (a cheaper and, for flat triangles,
+    // about as good a bound as the boxes), then the triangle test, and the boxes only for pairs that
+    // neither separates nor intersect.
+    const Eigen::Vector3d c = identity_ ? Eigen::Vector3d(nb.box.To) : Eigen::Vector3d(R_ * nb.box.To + t_);
+    double gap = usable((c - na.box.To).norm() - na.radius - nb.radius);
+    if (!(gap > 0.0)) {
+      const Eigen::Matrix3Xd& Va = qa_->vertices();
+      const Eigen::Matrix3Xd& Vb = b_->vertices();
+      const Eigen::Matrix3Xi& Fa = qa_->faces();
+      const Eigen::Matrix3Xi& Fb = b_->faces();
+      const int fa = na.face, fb = nb.face;
+      const Eigen::Vector3d b0 =
+          identity_ ? Eigen::Vector3d(Vb.col(Fb(0, fb))) : Eigen::Vector3d(R_ * Vb.col(Fb(0, fb)) + t_);
+      const Eigen::Vector3d b1 =
+          identity_ ? Eigen::Vector3d(Vb.col(Fb(1, fb))) : Eigen::Vector3d(R_ * Vb.col(Fb(1, fb)) + t_);
+      const Eigen::Vector3d b2 =
+          identity_ ? Eigen::Vector3d(Vb.col(Fb(2, fb))) : Eigen::Vector3d(R_ * Vb.col(Fb(2, fb)) + t_);
+      gap = usable(triangle_plane_gap(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)), b0, b1, b2));
+      if (!(gap > 0.0)) {
+        ++result_->triangle_tests;
+        if (faces_intersect(*qa_, *b_, identity_, R_, t_, fa, fb)) {
+          next_.push_back({i, j, clock_[i], 2});
+          result_->pairs.push_back({fa, fb});
+          return;
+        }
+        gap = usable(node_gap(na, nb, identity_, R_, t_));
+        if (!(gap > 0.0)) {
+          next_.push_back({i, j, clock_[i], 1});
+          return;
+        }
+      }
+    }
+    next_.push_back({i, j, clock_[i] + gap, 0});
+    return;
+  }
+  const double gap = usable(node_gap(na, nb, identity_, R_, t_));
+  if (gap > 0.0) {
+    next_.push_back({i, j, clock_[i] + gap, 0});
     return;
   }
   // Split the larger box, as collide() does.
@@ -715,6 +780,12 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     std::fill(clock_.begin(), clock_.end(), 0.0);
     process(0, 0);
     front_base_ = next_.size();
+    // Room for the front up to the size that makes the next query start afresh, and for that query's
+    // growth: steady-state queries then never allocate.
+    const std::size_t room = static_cast<std::size_t>(
+        (options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
+    front_.reserve(room);
+    next_.reserve(room);
     ++statistics_.full_queries;
     restart_ = false;
   } else {

@@ -5,6 +5,7 @@
 #include <glossa/contact/triangle_intersection.hpp>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace glossa::contact {
 
@@ -347,7 +348,12 @@ void ContactDetector::store_feature(int body_id, int face, int rigid_face, int r
       nonzero <= 1 ? FeatureKind::kVertex : (nonzero == 2 ? FeatureKind::kEdge : FeatureKind::kFace);
   if (face_stamp_[face] == stamp_) {
     FeatureContact& existing = result.features[face_feature_[face]];
-    if (existing.gap > contact.gap) existing = contact;
+    // The deepest contact; among equally deep ones the lowest rigid face and vertex, so that the answer
+    // does not depend on the order of the pairs.
+    if (contact.gap < existing.gap ||
+        (contact.gap == existing.gap && std::make_pair(contact.rigid_face, contact.rigid_vertex) <
+                                            std::make_pair(existing.rigid_face, existing.rigid_vertex)))
+      existing = contact;
   } else {
     face_stamp_[face] = stamp_;
     face_feature_[face] = static_cast<int>(result.features.size());
@@ -401,11 +407,13 @@ void ContactDetector::detect_body(int body_id, ContactResult& result) {
         c.s_last = -std::numeric_limits<double>::infinity();
         queue_.push_back(e);  // the cut-edge list, turned into seeds below
       }
-      if (s < c.s_first) {
+      // Ties (two rigid faces crossed at the same point) go to "behind", so that the answer does not
+      // depend on the order of the pairs (the coherent queries report them in another order).
+      if (s < c.s_first || (s == c.s_first && du < -tol)) {
         c.s_first = s;
         c.first_behind = du < -tol;
       }
-      if (s > c.s_last) {
+      if (s > c.s_last || (s == c.s_last && dv < -tol)) {
         c.s_last = s;
         c.last_behind = dv < -tol;
       }
