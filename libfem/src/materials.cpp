@@ -201,6 +201,19 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
   const double W22 = 2.0 * c_.c02;
   const double W12 = c_.c11;
   const Eigen::Matrix3d B = F * F.transpose();
+  if (c_.c01 == 0.0 && c_.c11 == 0.0 && c_.c02 == 0.0) {
+    // No Ī₂ term (Buchaillard's tongue: C10, C20 only): W2 and dW2 vanish identically, so the second
+    // derivatives of Ī₂ are not needed (the same tangent, about half the work).
+    fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
+      const double trFE = FinvT(k, l);
+      const double dI1 = 2.0 * F(k, l);
+      Eigen::Matrix3d ddA = -(2.0 / 3.0) * trFE * dA + (g1 * (2.0 / 3.0) * I1) * FinvT.col(l) * FinvT.row(k) -
+                            (g1 * (2.0 / 3.0) * dI1) * FinvT;
+      ddA(k, l) += 2.0 * g1;
+      return s * (W1 * ddA + (W11 * dA(k, l)) * dA);
+    });
+    return;
+  }
   fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
     const double trFE = FinvT(k, l);                              // d(ln J)[E] = F⁻ᵀ : E
     const Eigen::Matrix3d dFinvT = -FinvT.col(l) * FinvT.row(k);  // d(F⁻ᵀ)[E] = −F⁻ᵀ Eᵀ F⁻ᵀ
