@@ -691,8 +691,7 @@ void FrontCollider::process(int i, int j) {
   const bool leaf_a = na.face >= 0, leaf_b = nb.face >= 0;
   if (leaf_a && leaf_b) {
     // Leaf pairs: the spheres, then the planes of the two triangles (a cheaper and, for flat triangles,
-    // about as good a bound as the boxes), then the triangle test, and the boxes only for pairs that
-    // neither separates nor intersect.
+    // about as good a bound as the boxes), then the boxes, then the triangle test.
     const Eigen::Vector3d c = identity_ ? Eigen::Vector3d(nb.box.To) : Eigen::Vector3d(R_ * nb.box.To + t_);
     double gap = usable((c - na.box.To).norm() - na.radius - nb.radius);
     if (!(gap > 0.0)) {
@@ -708,18 +707,13 @@ void FrontCollider::process(int i, int j) {
       const Eigen::Vector3d b2 =
           identity_ ? Eigen::Vector3d(Vb.col(Fb(2, fb))) : Eigen::Vector3d(R_ * Vb.col(Fb(2, fb)) + t_);
       gap = usable(triangle_plane_gap(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)), b0, b1, b2));
+      if (!(gap > 0.0)) gap = usable(node_gap(na, nb, identity_, R_, t_));
       if (!(gap > 0.0)) {
         ++result_->triangle_tests;
-        if (faces_intersect(*qa_, *b_, identity_, R_, t_, fa, fb)) {
-          next_.push_back({i, j, clock_[i], 2});
-          result_->pairs.push_back({fa, fb});
-          return;
-        }
-        gap = usable(node_gap(na, nb, identity_, R_, t_));
-        if (!(gap > 0.0)) {
-          next_.push_back({i, j, clock_[i], 1});
-          return;
-        }
+        const bool hit = faces_intersect(*qa_, *b_, identity_, R_, t_, fa, fb);
+        next_.push_back({i, j, clock_[i], hit ? 2 : 1});
+        if (hit) result_->pairs.push_back({fa, fb});
+        return;
       }
     }
     next_.push_back({i, j, clock_[i] + gap, 0});
