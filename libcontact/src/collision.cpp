@@ -632,6 +632,8 @@ constexpr double kGapSafety = 1e-9;
 constexpr double kClockLimit = 1e3;
 // A front smaller than this never counts as grown (regrow_factor applies to larger ones).
 constexpr std::size_t kMinFrontBase = 64;
+constexpr unsigned kNodeMask = (1u << 30) - 1;  // node id bits of FrontCollider::Entry::code
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
 FrontCollider::FrontCollider(const Options& options) : options_(options) {
@@ -655,6 +657,9 @@ void FrontCollider::set_ignored_faces(const std::vector<int>& faces) {
 }
 
 void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
+  if (static_cast<unsigned>(b.num_nodes()) > kNodeMask)
+    throw std::length_error("FrontCollider: the tree of b has " + std::to_string(b.num_nodes()) +
+                            " nodes, more than the 2^30 a front pair can name");
   a_ = &a;
   b_ = &b;
   b_version_ = b.version();
@@ -711,17 +716,18 @@ void FrontCollider::process(int i, int j) {
       if (!(gap > 0.0)) {
         ++result_->triangle_tests;
         const bool hit = faces_intersect(*qa_, *b_, identity_, R_, t_, fa, fb);
-        next_.push_back({i, j, clock_[i], hit ? 2 : 1});
+        // Kept while the clock has not moved at all: the next double above it.
+        next_.push_back(make_entry(i, j, hit ? 2 : 1, std::nextafter(clock_[i], kInfinity)));
         if (hit) result_->pairs.push_back({fa, fb});
         return;
       }
     }
-    next_.push_back({i, j, clock_[i] + gap, 0});
+    next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
     return;
   }
   const double gap = usable(node_gap(na, nb, identity_, R_, t_));
   if (gap > 0.0) {
-    next_.push_back({i, j, clock_[i] + gap, 0});
+    next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
     return;
   }
   // Split the larger box, as collide() does.
@@ -781,6 +787,7 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     front_.reserve(room);
     next_.reserve(room);
     ++statistics_.full_queries;
+    statistics_.candidates = 0;
     restart_ = false;
   } else {
     // Motion clocks: the largest displacement under each node in this query, summed over queries.
@@ -799,27 +806,36 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
       node_motion_[i] = motion;
       clock_[i] += motion;
     }
+    // Leaf pairs were decided in the old pose of b: a change of pose, even one that leaves a's vertices
+    // where they were in b's frame, tests them again (the triangle test runs in the world frame).
     const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
     // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
     // appended after the scan.
     std::size_t kept = 0;
-    for (std::size_t k = 0; k < front_.size(); ++k) {
-      const Entry& e = front_[k];
-      if (e.state == 0 ? clock_[e.i] < e.budget : (same_pose && clock_[e.i] == e.budget)) {
-        if (e.state == 2) result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(e.j)});
+    int overlapping = 0;
+    const std::size_t size = front_.size();
+    for (std::size_t k = 0; k < size; ++k) {
+      const Entry e = front_[k];
+      const unsigned state = e.code >> 30;
+      if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
+        if (state != 0) {
+          ++overlapping;
+          if (state == 2)
+            result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+        }
         front_[kept++] = e;
         continue;
       }
       ++statistics_.retested_pairs;
-      process(e.i, e.j);
+      process(e.i, static_cast<int>(e.code & kNodeMask));
     }
     front_.resize(kept);
+    statistics_.candidates = overlapping;
   }
+  for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
   front_.insert(front_.end(), next_.begin(), next_.end());
   local_.swap(previous_local_);
   previous_pose_ = pose_b;
-  statistics_.candidates = 0;
-  for (const Entry& e : front_) statistics_.candidates += e.state != 0 ? 1 : 0;
   statistics_.front_pairs = static_cast<int>(front_.size());
   result_ = nullptr;
 }

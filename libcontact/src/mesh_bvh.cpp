@@ -109,6 +109,12 @@ void MeshBvh::set_vertices(const Eigen::Matrix3Xd& V) {
   if (!any) return;  // same shape: the boxes (fitted or not) stay as they are
   V_ = V;
   ++version_;
+  if (std::all_of(vertex_changed_.begin(), vertex_changed_.end(), [](char c) { return c != 0; })) {
+    // A general deformation (the common case between time steps): every node changed.
+    std::fill(node_changed_.begin(), node_changed_.end(), version_);
+    fitted_ = false;
+    return;
+  }
   for (const int i : bottom_up_) {
     const Node& node = nodes_[i];
     const bool changed =

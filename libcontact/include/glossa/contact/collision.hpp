@@ -193,7 +193,8 @@ class FrontCollider {
   /// triangle_tests count this query's work. A different pair of trees, a change of `b`'s vertices or a
   /// rebuild of either tree (MeshBvh::version(), MeshBvh::build_count()) starts afresh from the roots.
   /// Allocates only while the front grows. Throws std::out_of_range when an ignored face id is not a face
-  /// of `a`, std::logic_error when `b`'s boxes are stale.
+  /// of `a`, std::logic_error when `b`'s boxes are stale, std::length_error when `b`'s tree has more than
+  /// 2^30 nodes.
   void collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3d& pose_b, CollisionResult& result);
 
   /// Faces of `a` that never collide with `b` (e.g. tongue faces attached to the jaw). Replaces the
@@ -212,13 +213,17 @@ class FrontCollider {
   const Options& options() const { return options_; }
 
  private:
+  // 16 bytes, since every query scans the whole front.
   struct Entry {
-    int i = 0;  // node of a
-    int j = 0;  // node of b
-    double budget =
-        0.0;        // separated: clock of i up to which the pair stays separated; else the clock at the test
-    int state = 0;  // 0 separated, 1 overlapping leaves, 2 intersecting leaves
+    int i = 0;            // node of a
+    unsigned code = 0;    // node of b, and in the top two bits the state: 0 separated, 1 overlapping leaves,
+                          // 2 intersecting leaves
+    double budget = 0.0;  // kept while clock_[i] < budget: for a separated pair, the clock of i up to which
+                          // it stays separated; for a leaf pair, just above the clock at its test
   };
+  static Entry make_entry(int i, int j, int state, double budget) {
+    return {i, static_cast<unsigned>(j) | (static_cast<unsigned>(state) << 30), budget};
+  }
   void process(int i, int j);
   void start(MeshBvh& a, const MeshBvh& b);
 
