@@ -71,11 +71,19 @@ struct ArtisynthLandmarks {
 struct ArtisynthVowelModelOptions {
   /// The tongue's muscles and tissue (load_tongue_model): 11 bilateral exciters are required.
   muscle::TongueModelOptions tongue;
-  /// Static solver (same defaults as VowelModel: one load step, relative tolerance 1e-6).
-  fem::StaticSolverOptions solver = VowelModelOptions::default_solver();
+  /// Static solver: VowelModel's defaults (one load step, relative tolerance 1e-6) without its 1 mN
+  /// absolute tolerance, which only the penalty contact of the embedded tract needs.
+  fem::StaticSolverOptions solver = default_solver();
   /// A solve from rest ramps the activations and the jaw in this many equal fractions (halved on
   /// failure down to 1/64).
   int activation_continuation_steps = 3;
+
+  /// VowelModelOptions::default_solver() with the absolute tolerance of fem::StaticSolverOptions.
+  static fem::StaticSolverOptions default_solver() {
+    fem::StaticSolverOptions o = VowelModelOptions::default_solver();
+    o.absolute_tolerance = fem::StaticSolverOptions().absolute_tolerance;
+    return o;
+  }
   /// Largest jaw rotation of one continuation fraction [rad]: a wider opening takes more fractions (the
   /// jaw frame drags 59 floor nodes; 0.08 rad in 3 fractions needs cuts and ≈ 90 Newton iterations,
   /// in steps of 0.02 rad ≈ 40).

@@ -179,19 +179,21 @@ PostureFitter::PostureFitter(ForwardModel& model, const PostureFitOptions& optio
 PostureFitter::~PostureFitter() = default;
 
 void PostureFitter::solve_all(const std::vector<Posture>& postures, std::vector<ForwardResult>& results,
-                              std::vector<bool>& ok, std::vector<std::string>& errors) {
+                              std::vector<bool>& ok, std::vector<std::string>& errors, const Posture* start,
+                              const ForwardResult* start_result) {
   const std::size_t n = postures.size();
   results.assign(n, ForwardResult{});
   ok.assign(n, false);
   errors.assign(n, std::string());
-  // Every solve starts from rest on whichever model runs it, so its result does not depend on which
-  // thread took it or in which order: posture k goes to model k mod 2. (Flags in chars: std::vector<bool>
-  // packs bits, which two threads must not write at once.)
+  // Every solve starts from rest or from the given equilibrium on whichever model runs it, so its result
+  // does not depend on which thread took it or in which order: posture k goes to model k mod 2. (Flags in
+  // chars: std::vector<bool> packs bits, which two threads must not write at once.)
   std::vector<char> flags(n, 0);
   auto run = [&](ForwardModel& m, std::size_t first, std::size_t stride) {
     for (std::size_t k = first; k < n; k += stride) {
       try {
-        results[k] = m.evaluate(postures[k], false);
+        results[k] = start != nullptr ? m.evaluate_from(postures[k], *start, *start_result)
+                                      : m.evaluate(postures[k], false);
         flags[k] = 1;
       } catch (const std::exception& e) {
         errors[k] = e.what();
@@ -234,6 +236,7 @@ FittedVowel PostureFitter::fit(const VowelInfo& info) {
   best.verified_f1 = centre_f[0];
   best.verified_f2 = centre_f[1];
   model_.remember(best.posture, rest_result_);
+  ForwardResult centre_result = rest_result_;  // equilibrium of best.posture, where verifications start
 
   // Residuals: the two weighted formant errors, then √ρ (u − u_centre) for the trust region (the
   // Tikhonov term toward rest is BoundedFit's own regulariser).
@@ -286,7 +289,12 @@ FittedVowel PostureFitter::fit(const VowelInfo& info) {
     std::vector<ForwardResult> results;
     std::vector<bool> ok;
     std::vector<std::string> errors;
-    solve_all(postures, results, ok, errors);
+    // From rest while the centre is rest (a solve from rest ramps the activations in fractions), then
+    // continued from the centre's equilibrium.
+    const Posture centre_posture = best.posture;
+    const bool at_rest = (lin.u - reference).cwiseAbs().maxCoeff() == 0.0;
+    solve_all(postures, results, ok, errors, at_rest ? nullptr : &centre_posture,
+              at_rest ? nullptr : &centre_result);
     solves += static_cast<int>(postures.size());
     // Step 3: secant update with every solved candidate; recentre at the best verified posture.
     std::vector<Eigen::VectorXd> solved_u;
@@ -325,6 +333,7 @@ FittedVowel PostureFitter::fit(const VowelInfo& info) {
       best.verified_f1 = results[b].formants.frequencies[0];
       best.verified_f2 = results[b].formants.frequencies[1];
       model_.remember(postures[b], results[b]);
+      centre_result = results[b];
       lin.recentre(candidates[b], results[b].tract);
       rho *= 0.5;
     } else {

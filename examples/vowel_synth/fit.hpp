@@ -15,8 +15,10 @@
 ///     region grows after a step that improved the verified formants and shrinks after one that did
 ///     not. Only verified formants are reported.
 /// With two threads every round verifies two steps at once (the trust-region step and half of it) on two
-/// independent copies of the forward model; each solve starts from rest, so the result does not depend
-/// on the threads' timing (it does depend on the thread count: one thread verifies only the full step).
+/// independent copies of the forward model. The surrogate's solves start from rest; a verification solve
+/// is continued from the equilibrium of the current centre (ForwardModel::evaluate_from), which both
+/// models are handed, so the result does not depend on the threads' timing (it does depend on the thread
+/// count: one thread verifies only the full step).
 
 #include <Eigen/Core>
 #include <memory>
@@ -33,9 +35,10 @@ constexpr int kFitParameterCount = vocal_tract::kMuscleGroupCount + 3;
 
 /// Ranges and settings of the fit; each parameter maps the normalised u ∈ [0, 1] onto its range.
 struct PostureFitOptions {
-  /// Activation at u = 1 (linear). Seed 000 Table 1 needs at most 0.11; the backing of /ʊ/ needs
-  /// hyoglossus near 0.5 (at 0.3 F2 stays above 1200 Hz).
-  double max_activation = 0.5;
+  /// Activation at u = 1 (linear). Seed 000 Table 1 needs at most 0.11; the backing of /ʊ/ and /ɑ/
+  /// needs hyoglossus at 0.5 and above (with a bound of 0.5 the fitted /ɑ/ keeps F2 near 1250 Hz, 0.7
+  /// brings it to about 1230 Hz, and /ʊ/ reaches the bound either way).
+  double max_activation = 0.7;
   /// Jaw opening at u = 1 [rad] (linear, about 5°). The static solve of the embedded tongue stops
   /// converging near 0.12 rad (the jaw attachments stretch the floor against the hyoid attachments).
   double max_jaw_angle = 0.09;
@@ -52,7 +55,7 @@ struct PostureFitOptions {
   /// surrogate is trusted; ×4 after a round that did not improve the verified error, ÷2 after one that did.
   double trust_weight = 1e-3;
   int max_iterations = 15;     ///< trust-region iterations per surrogate fit
-  int max_rounds = 4;          ///< verification rounds per vowel (each 1 or 2 full solves)
+  int max_rounds = 6;          ///< verification rounds per vowel (each 1 or 2 full solves)
   double accept_error = 0.08;  ///< stop once max(|F1 − t1|/t1, |F2 − t2|/t2) of a verified posture is below
   /// Threads (1 or 2): with 2 the secants and each round's two verification solves run on two
   /// independent copies of the forward model.
@@ -125,10 +128,11 @@ class PostureFitter {
 
  private:
   Eigen::Vector2d formants(const acoustics::AreaFunction& tract) const;
-  /// Full solves of `postures` (one or two, in parallel on the two models); a failed solve leaves
-  /// ok[k] false.
+  /// Full solves of `postures` (in parallel on the two models), from rest or, with `start`, continued
+  /// from the equilibrium `start_result` of posture `start`; a failed solve leaves ok[k] false.
   void solve_all(const std::vector<Posture>& postures, std::vector<ForwardResult>& results,
-                 std::vector<bool>& ok, std::vector<std::string>& errors);
+                 std::vector<bool>& ok, std::vector<std::string>& errors, const Posture* start = nullptr,
+                 const ForwardResult* start_result = nullptr);
 
   ForwardModel& model_;
   std::unique_ptr<ForwardModel> helper_;  // second forward model for the second thread

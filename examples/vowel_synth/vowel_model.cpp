@@ -67,9 +67,13 @@ fem::StaticSolverOptions VowelModelOptions::default_solver() {
   fem::StaticSolverOptions o;
   o.load_steps = 1;
   o.relative_tolerance = 1e-6;
+  // The penalty contact force of a point jumps (by up to about 1 mN here) where its closest wall
+  // feature changes and the normal turns, and Newton can stall just above that; 1 mN moves the tongue by
+  // micrometres and the formants by far less than 0.1 Hz.
+  o.absolute_tolerance = 1e-3;
   // Fail fast: a posture that does not converge is retried with a smaller activation fraction.
   o.max_iterations = 25;
-  o.max_increment_cuts = 2;
+  o.max_increment_cuts = 0;
   return o;
 }
 
@@ -138,58 +142,107 @@ std::string VowelModel::description() const {
   return line;
 }
 
-ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
-  check_posture(posture);
-  fem::FemModel& fem = simulation_->fem();
-  if (!warm_start) {
-    if (const ForwardResult* stored = store_.find(posture)) {
-      // The model is left as after a solve: jaw, lips and tongue in the posture.
-      set_jaw_and_lips(posture);
-      simulation_->set_activations(posture.activations);
-      fem.positions() = stored->nodes;
-      fem.velocities().setZero();
-      last_equilibrium_ = stored->nodes;
-      ForwardResult r = *stored;
-      r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
-      r.cached = true;
-      return r;
-    }
-  }
-  ForwardResult r;
-  auto start = std::chrono::steady_clock::now();
+ForwardResult VowelModel::stored(const Posture& posture) {
+  const ForwardResult* found = store_.find(posture);
+  if (found == nullptr) return ForwardResult{};
+  // The model is left as after a solve: jaw, lips and tongue in the posture.
   set_jaw_and_lips(posture);
-  fem.positions() = warm_start ? last_equilibrium_ : model_.tongue_mesh.nodes;
-  fem.velocities().setZero();
   simulation_->set_activations(posture.activations);
-  if (warm_start) {
-    r.fem = solver_->solve();
-    if (!r.fem.success()) return evaluate(posture, false);
-  } else {
-    // The solver ramps gravity and prescribed motion but not the muscle activations; the full
-    // activation applied at rest meets indefinite tangents (slow LDLᵀ factors, failed line searches),
-    // so the activations are ramped in equal fractions, each solve started from the previous
-    // equilibrium, and a fraction step that fails is halved.
-    double done = 0.0, step = 1.0 / options_.activation_continuation_steps;
-    int iterations = 0;
-    while (done < 1.0) {
-      const double next = std::min(1.0, done + step);
-      const Eigen::Matrix3Xd before = fem.positions();
-      simulation_->set_activations(next * posture.activations);
-      simulation_->set_jaw_angle(next * posture.jaw_angle);  // the jaw opening is ramped with them
-      r.fem = solver_->solve();
-      iterations += r.fem.iterations;
-      if (r.fem.success()) {
-        done = next;
-      } else {
-        fem.positions() = before;
-        fem.velocities().setZero();
-        step *= 0.5;
-        if (step < 1.0 / 64.0) throw std::runtime_error("static FEM solve failed: " + r.fem.brief_report());
+  fem::FemModel& fem = simulation_->fem();
+  fem.positions() = found->nodes;
+  fem.velocities().setZero();
+  last_equilibrium_ = found->nodes;
+  ForwardResult r = *found;
+  r.fem_seconds = r.airway_seconds = r.acoustics_seconds = 0.0;
+  r.cached = true;
+  return r;
+}
+
+bool VowelModel::continue_posture(const Posture& from, const Eigen::Matrix3Xd& from_nodes, const Posture& to,
+                                  int fractions, double min_fraction, fem::StaticSummary& summary) {
+  fem::FemModel& fem = simulation_->fem();
+  fem.positions() = from_nodes;
+  fem.velocities().setZero();
+  double done = 0.0, step = 1.0 / fractions;
+  int iterations = 0;
+  while (done < 1.0) {
+    const double next = std::min(1.0, done + step);
+    const Eigen::Matrix3Xd before = fem.positions();
+    simulation_->set_activations(from.activations + next * (to.activations - from.activations));
+    simulation_->set_jaw_angle(from.jaw_angle + next * (to.jaw_angle - from.jaw_angle));
+    summary = solver_->solve();
+    iterations += summary.iterations;
+    if (summary.success()) {
+      done = next;
+    } else {
+      fem.positions() = before;
+      fem.velocities().setZero();
+      step *= 0.5;
+      if (step < min_fraction) {
+        summary.iterations = iterations;
+        return false;
       }
     }
-    r.fem.iterations = iterations;
   }
-  r.nodes = fem.positions();
+  summary.iterations = iterations;
+  return true;
+}
+
+ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
+  check_posture(posture);
+  if (!warm_start) {
+    ForwardResult r = stored(posture);
+    if (r.cached) return r;
+  }
+  ForwardResult r;
+  const auto start = std::chrono::steady_clock::now();
+  set_jaw_and_lips(posture);
+  bool solved = false;
+  if (warm_start) {
+    fem::FemModel& fem = simulation_->fem();
+    fem.positions() = last_equilibrium_;
+    fem.velocities().setZero();
+    simulation_->set_activations(posture.activations);
+    r.fem = solver_->solve();
+    solved = r.fem.success();
+  }
+  // The solver ramps gravity and prescribed motion but not the muscle activations; the full activation
+  // applied at rest meets indefinite tangents (slow LDLᵀ factors, failed line searches), so the
+  // activations and the jaw opening are ramped in equal fractions from rest.
+  if (!solved && !continue_posture(Posture{}, model_.tongue_mesh.nodes, posture,
+                                   options_.activation_continuation_steps, 1.0 / 64.0, r.fem)) {
+    throw std::runtime_error("static FEM solve failed: " + r.fem.brief_report());
+  }
+  finish(start, r);
+  if (!warm_start) remember(posture, r);
+  return r;
+}
+
+ForwardResult VowelModel::evaluate_from(const Posture& posture, const Posture& start_posture,
+                                        const ForwardResult& start_result) {
+  check_posture(posture);
+  check_posture(start_posture);
+  if (start_result.nodes.cols() != model_.tongue_mesh.node_count()) {
+    throw std::invalid_argument("VowelModel::evaluate_from: the start has " +
+                                std::to_string(start_result.nodes.cols()) + " nodes, the tongue " +
+                                std::to_string(model_.tongue_mesh.node_count()));
+  }
+  ForwardResult r = stored(posture);
+  if (r.cached) return r;
+  const auto start = std::chrono::steady_clock::now();
+  set_jaw_and_lips(posture);
+  // A nearby equilibrium needs one Newton solve, usually without the indefinite tangents of a start from
+  // rest. A path that fails twice (a step of 1/4) is abandoned: for a fit, a posture the continuation
+  // cannot reach from the centre is a failed step, and a solve from rest would cost several more.
+  if (!continue_posture(start_posture, start_result.nodes, posture, 1, 1.0 / 4.0, r.fem)) {
+    throw std::runtime_error("static FEM solve from the start posture failed: " + r.fem.brief_report());
+  }
+  finish(start, r);
+  return r;
+}
+
+void VowelModel::finish(std::chrono::steady_clock::time_point start, ForwardResult& r) {
+  r.nodes = simulation_->fem().positions();
   last_equilibrium_ = r.nodes;
   r.contact = contact_->state(r.nodes);
   r.fem_seconds = seconds_since(start);
@@ -204,8 +257,6 @@ ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
   start = std::chrono::steady_clock::now();
   r.formants = acoustics::formants_from_transfer_function(r.tract, options_.formant_search);
   r.acoustics_seconds = seconds_since(start);
-  if (!warm_start) remember(posture, r);
-  return r;
 }
 
 void VowelModel::remember(const Posture& posture, const ForwardResult& result) {

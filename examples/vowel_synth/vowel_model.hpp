@@ -8,6 +8,7 @@
 /// pharyngeal wall by penalty contact (vocal_tract::TongueContactField).
 
 #include <Eigen/Core>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <utility>
@@ -99,7 +100,16 @@ class ForwardModel {
   virtual ~ForwardModel() = default;
   /// Full forward solve of `posture` (see VowelModel::evaluate).
   virtual ForwardResult evaluate(const Posture& posture, bool warm_start = false) = 0;
-  /// Stores a solve from rest of `posture` so that evaluate(posture) returns it without solving.
+  /// Full forward solve of `posture` continued from the equilibrium `start_result` of `start_posture`
+  /// (faster than from rest when the two are close). The result depends on the three arguments only.
+  /// This default solves from rest.
+  virtual ForwardResult evaluate_from(const Posture& posture, const Posture& start_posture,
+                                      const ForwardResult& start_result) {
+    (void)start_posture;
+    (void)start_result;
+    return evaluate(posture, false);
+  }
+  /// Stores a solve of `posture` so that evaluate(posture) returns it without solving.
   virtual void remember(const Posture& posture, const ForwardResult& result) = 0;
   /// An independent model built identically (the fit's second thread solves on it).
   virtual std::unique_ptr<ForwardModel> make_twin() const = 0;
@@ -128,8 +138,16 @@ class VowelModel final : public ForwardModel {
   /// handed to remember()) are answered from a small store, bit for bit the same.
   ForwardResult evaluate(const Posture& posture, bool warm_start = false) override;
 
-  /// Stores `result`, a solve from rest of `posture` (by this or an identically built model), so that
-  /// evaluate(posture) returns it without solving. Keeps the last kCacheSize postures.
+  /// Continuation from `start_result` (an equilibrium of `start_posture`, e.g. solved by an identically
+  /// built model) to `posture`: activations and jaw angle move in one step, halved on failure. Answered
+  /// from the store when `posture` is in it; its own result is not stored.
+  /// @throws std::runtime_error when the continuation still fails at a step of 1/4.
+  ForwardResult evaluate_from(const Posture& posture, const Posture& start_posture,
+                              const ForwardResult& start_result) override;
+
+  /// Stores `result`, a solve of `posture` (by this or an identically built model, from rest or by
+  /// evaluate_from), so that evaluate(posture) returns it without solving. Keeps the last kCacheSize
+  /// postures.
   void remember(const Posture& posture, const ForwardResult& result) override;
 
   /// Postures kept by the store of solves from rest.
@@ -157,6 +175,16 @@ class VowelModel final : public ForwardModel {
 
  private:
   void set_jaw_and_lips(const Posture& posture);
+  // The stored solve of `posture` with the model set to it (cached = true), or an empty result.
+  ForwardResult stored(const Posture& posture);
+  // Moves activations and jaw angle from `from` (equilibrium from_nodes) to `to` in `fractions` equal
+  // steps, each solved from the previous equilibrium, halving a step that fails; false (summary of the
+  // failed solve) once a step would drop below min_fraction.
+  bool continue_posture(const Posture& from, const Eigen::Matrix3Xd& from_nodes, const Posture& to,
+                        int fractions, double min_fraction, fem::StaticSummary& summary);
+  // Surface, airway, area function and formants of the equilibrium in the FEM model; fem_seconds since
+  // `start`.
+  void finish(std::chrono::steady_clock::time_point start, ForwardResult& r);
 
   VowelModelOptions options_;
   vocal_tract::VocalTractParameters params_;
