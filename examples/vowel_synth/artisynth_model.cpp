@@ -365,6 +365,7 @@ ForwardResult ArtisynthVowelModel::evaluate(const Posture& posture, bool warm_st
   // Back to the frame of the data (areas and tangents do not change under the translation).
   r.airway.vertices.row(1).array() -= options_.sagittal_offset;
   r.airway.centres.row(1).array() -= options_.sagittal_offset;
+  lower_larynx(r.airway, posture.larynx_lowering);
   r.tract = area_function_from_rings(r.airway);
   r.airway_seconds = seconds_since(start);
 

@@ -22,6 +22,7 @@ constexpr int kActivations = vocal_tract::kMuscleGroupCount;
 constexpr int kJaw = kActivations;
 constexpr int kAperture = kJaw + 1;
 constexpr int kProtrusion = kJaw + 2;
+constexpr int kLarynx = kJaw + 3;
 constexpr double kMaxArea = 1e-3;  // 10 cm²: no section of an adult tract is wider
 
 double max_relative_error(const Eigen::Vector2d& f, const VowelInfo& v) {
@@ -42,6 +43,8 @@ bool PostureFitOptions::is_valid(std::string* why) const {
   }
   if (!(max_lip_protrusion > 0.0 && max_lip_protrusion < 0.03))
     return fail("max_lip_protrusion must be in (0, 0.03) m");
+  if (!(max_larynx_lowering > 0.0 && max_larynx_lowering <= kMaxLarynxLowering))
+    return fail("max_larynx_lowering must be in (0, " + std::to_string(kMaxLarynxLowering) + "] m");
   if (!(secant_step > 0.0 && secant_step <= 1.0)) return fail("secant_step must be in (0, 1]");
   if (!(regularization >= 0.0)) return fail("regularization must be >= 0");
   if (!(trust_weight >= 0.0)) return fail("trust_weight must be >= 0");
@@ -100,6 +103,7 @@ Posture PostureFitter::posture(const Eigen::VectorXd& u) const {
   p.lip_aperture =
       std::clamp((area - area_offset_) / area_slope_, options_.min_lip_aperture, options_.max_lip_aperture);
   p.lip_protrusion = options_.max_lip_protrusion * std::clamp(u[kProtrusion], 0.0, 1.0);
+  p.larynx_lowering = options_.max_larynx_lowering * std::clamp(u[kLarynx], 0.0, 1.0);
   return p;
 }
 
@@ -110,6 +114,7 @@ Eigen::VectorXd PostureFitter::parameters(const Posture& p) const {
   const double area = std::max(area_offset_ + area_slope_ * p.lip_aperture, area_min_);
   u[kAperture] = std::clamp(std::log(area / area_min_) / std::log(area_max_ / area_min_), 0.0, 1.0);
   u[kProtrusion] = std::clamp(p.lip_protrusion / options_.max_lip_protrusion, 0.0, 1.0);
+  u[kLarynx] = std::clamp(p.larynx_lowering / options_.max_larynx_lowering, 0.0, 1.0);
   return u;
 }
 
@@ -141,14 +146,17 @@ PostureFitter::PostureFitter(ForwardModel& model, const PostureFitOptions& optio
   const auto start = std::chrono::steady_clock::now();
   if (options_.threads == 2) helper_ = model.make_twin();
   const Eigen::VectorXd u0 = rest();
-  // Rest and the 14 secant postures, solved in two interleaved halves on the two models.
-  std::vector<Eigen::VectorXd> us(1 + kFitParameterCount, u0);
+  // Rest and the secant postures of the 14 parameters that move the tongue, jaw or lips, solved in two
+  // interleaved halves on the two models. The larynx only stretches the arc lengths of the rest solve's
+  // rings (lower_larynx), so its column is exact without a solve.
+  constexpr int kSolved = kLarynx;
+  std::vector<Eigen::VectorXd> us(1 + kSolved, u0);
   std::vector<double> steps(kFitParameterCount, 0.0);
   for (int k = 0; k < kFitParameterCount; ++k) {
     // The rest aperture sits high in its (logarithmic) range: its secant goes towards rounding.
     steps[static_cast<std::size_t>(k)] =
         u0[k] + options_.secant_step <= 1.0 ? options_.secant_step : -std::min(options_.secant_step, u0[k]);
-    us[static_cast<std::size_t>(k + 1)][k] += steps[static_cast<std::size_t>(k)];
+    if (k < kSolved) us[static_cast<std::size_t>(k + 1)][k] += steps[static_cast<std::size_t>(k)];
   }
   std::vector<Posture> postures;
   for (const Eigen::VectorXd& u : us) postures.push_back(posture(u));
@@ -166,12 +174,21 @@ PostureFitter::PostureFitter(ForwardModel& model, const PostureFitOptions& optio
   base_.d_lengths.resize(sections, kFitParameterCount);
   base_.d_log_areas.resize(sections, kFitParameterCount);
   for (int k = 0; k < kFitParameterCount; ++k) {
-    const ForwardResult& r = results[static_cast<std::size_t>(k + 1)];
-    if (r.tract.lengths.size() != sections)
+    acoustics::AreaFunction tract;
+    if (k < kSolved) {
+      tract = results[static_cast<std::size_t>(k + 1)].tract;
+    } else {
+      vocal_tract::AirwayRings lowered = rest_result_.airway;
+      lower_larynx(lowered, posture(us[0] + steps[static_cast<std::size_t>(k)] *
+                                                Eigen::VectorXd::Unit(kFitParameterCount, k))
+                                .larynx_lowering);
+      tract = area_function_from_rings(lowered);
+    }
+    if (tract.lengths.size() != sections)
       throw std::runtime_error("airway ring count changed with the posture");
     const double step = steps[static_cast<std::size_t>(k)];
-    base_.d_lengths.col(k) = (r.tract.lengths - base_.lengths) / step;
-    base_.d_log_areas.col(k) = (r.tract.areas.array().log().matrix() - base_.log_areas) / step;
+    base_.d_lengths.col(k) = (tract.lengths - base_.lengths) / step;
+    base_.d_log_areas.col(k) = (tract.areas.array().log().matrix() - base_.log_areas) / step;
   }
   surrogate_seconds_ = seconds_since(start);
 }

@@ -1,10 +1,11 @@
 #pragma once
 /// @file
-/// Fit of a vowel posture (11 exciter activations, jaw angle, lip aperture and protrusion) to target
+/// Fit of a vowel posture (11 exciter activations, jaw angle, lip aperture and protrusion, larynx
+/// lowering) to target
 /// formants with libinverse's bounded Ceres fit, in a reduced space so that a fit costs a few full
 /// forward solves instead of hundreds:
 ///  1. a surrogate of the area function, built once: section lengths linear and log-areas linear in the
-///     14 normalised parameters, from one full forward solve at rest and one per parameter (secants
+///     15 normalised parameters, from one full forward solve at rest and one per parameter (secants
 ///     over a large step, since the tongue responds nonlinearly); the lip aperture is parameterised by
 ///     the logarithm of the lip opening area, so that the lip sections' log-areas are linear in it;
 ///  2. glossa::inverse::BoundedFit on the surrogate's transfer-function formants (F1, F2; weights 1/t)
@@ -30,8 +31,8 @@
 
 namespace glossa::vowel_synth {
 
-/// Number of fitted parameters: 11 activations, jaw angle, lip aperture, lip protrusion.
-constexpr int kFitParameterCount = vocal_tract::kMuscleGroupCount + 3;
+/// Number of fitted parameters: 11 activations, jaw angle, lip aperture, lip protrusion, larynx lowering.
+constexpr int kFitParameterCount = vocal_tract::kMuscleGroupCount + 4;
 
 /// Ranges and settings of the fit; each parameter maps the normalised u ∈ [0, 1] onto its range.
 struct PostureFitOptions {
@@ -48,6 +49,7 @@ struct PostureFitOptions {
   /// geometric in u, so that the lip sections' log-areas are linear in it like the surrogate assumes.
   double max_lip_aperture = 0.025;
   double max_lip_protrusion = 0.015;  ///< lip protrusion at u = 1 [m] (linear)
+  double max_larynx_lowering = 0.01;  ///< larynx lowering at u = 1 [m] (linear, ≤ kMaxLarynxLowering)
   /// Step in u of the surrogate's secants (upwards, or downwards when the rest value leaves no room).
   double secant_step = 0.5;
   double regularization = 2e-3;  ///< Tikhonov weight toward the rest posture (in relative-error² units)
@@ -82,7 +84,8 @@ struct FittedVowel {
 /// Builds the surrogate on construction and fits vowels.
 class PostureFitter {
  public:
-  /// Builds the surrogate with 1 + kFitParameterCount full forward solves of `model` (and, with two
+  /// Builds the surrogate with kFitParameterCount full forward solves of `model` (rest and one per
+  /// parameter except the larynx lowering, whose secant needs none; and, with two
   /// threads, of a second model built with the same options).
   /// @throws std::invalid_argument on invalid options; std::runtime_error when a solve fails.
   explicit PostureFitter(ForwardModel& model, const PostureFitOptions& options = {});

@@ -6,7 +6,8 @@
 //
 // Usage:
 //   glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE] [--jaw-angle RAD]
-//                      [--lip-aperture M] [--lip-protrusion M] [--f0 HZ] [--lung-pressure PA]
+//                      [--lip-aperture M] [--lip-protrusion M] [--larynx-lowering M] [--f0 HZ]
+//                      [--lung-pressure PA]
 //                      [--duration S] [--no-fit] [--model default|artisynth [DIR]] [--check]
 //                      [--sequence V:S[,V:S...]] [--transition S] [--fem-step S]
 //                      [--fem-newton full|linearized] [--factor-age N]
@@ -60,6 +61,7 @@ struct Arguments {
   double jaw_angle = 0.0;
   double lip_aperture = Posture{}.lip_aperture;
   double lip_protrusion = 0.0;
+  double larynx_lowering = 0.0;
   double f0 = 0.0;  // 0: the two-mass model's own F0 (tension Q = 1)
   double lung_pressure = 785.0;
   double duration = 1.0;
@@ -82,7 +84,7 @@ void usage() {
   std::fprintf(
       stderr,
       "usage: glossa-vowel-synth [--out DIR] [--vowel NAME[,NAME...]] [--activations FILE]\n"
-      "         [--jaw-angle RAD] [--lip-aperture M] [--lip-protrusion M] [--f0 HZ]\n"
+      "         [--jaw-angle RAD] [--lip-aperture M] [--lip-protrusion M] [--larynx-lowering M] [--f0 HZ]\n"
       "         [--lung-pressure PA] [--duration S] [--no-fit] [--model default|artisynth [DIR]] [--check]\n"
       "         [--sequence V:S[,V:S...]] [--transition S] [--fem-step S] [--fem-newton full|linearized]\n"
       "         [--factor-age N]\n"
@@ -139,6 +141,8 @@ Arguments parse(int argc, char** argv) {
       a.lip_aperture = number(flag, value());
     } else if (flag == "--lip-protrusion") {
       a.lip_protrusion = number(flag, value());
+    } else if (flag == "--larynx-lowering") {
+      a.larynx_lowering = number(flag, value());
     } else if (flag == "--f0") {
       a.f0 = number(flag, value());
       if (!(a.f0 >= 50.0 && a.f0 <= 400.0)) throw std::invalid_argument("--f0 must be in [50, 400] Hz");
@@ -225,6 +229,10 @@ Arguments parse(int argc, char** argv) {
   }
   if (!(a.lip_protrusion >= 0.0 && a.lip_protrusion <= 0.02)) {
     throw std::invalid_argument("--lip-protrusion must be in [0, 0.02] m");
+  }
+  if (!(a.larynx_lowering >= 0.0 && a.larynx_lowering <= kMaxLarynxLowering)) {
+    throw std::invalid_argument("--larynx-lowering must be in [0, " + std::to_string(kMaxLarynxLowering) +
+                                "] m");
   }
   return a;
 }
@@ -443,8 +451,11 @@ int run(const Arguments& args) {
 
   const std::string first_source = args.activations_file.empty() ? "table1" : "file";
 
-  std::printf("[2/%d] %s activations (jaw %.3f rad, lips %.1f mm open, %.1f mm protruded)\n", stages,
-              first_source.c_str(), args.jaw_angle, 1e3 * args.lip_aperture, 1e3 * args.lip_protrusion);
+  std::printf(
+      "[2/%d] %s activations (jaw %.3f rad, lips %.1f mm open, %.1f mm protruded, larynx %.1f mm "
+      "lowered)\n",
+      stages, first_source.c_str(), args.jaw_angle, 1e3 * args.lip_aperture, 1e3 * args.lip_protrusion,
+      1e3 * args.larynx_lowering);
   std::vector<VowelOutcome> outcomes;
   for (const std::string& name : args.vowels) {
     const VowelInfo& info = vowel(name);
@@ -453,6 +464,7 @@ int run(const Arguments& args) {
     p.jaw_angle = args.jaw_angle;
     p.lip_aperture = args.lip_aperture;
     p.lip_protrusion = args.lip_protrusion;
+    p.larynx_lowering = args.larynx_lowering;
     outcomes.push_back(produce(model, info, first_source, p, name, args, tension, times));
   }
 

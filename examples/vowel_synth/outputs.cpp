@@ -203,21 +203,21 @@ void write_report_md(const std::string& path, const std::vector<VowelOutcome>& o
         << "/" << fmt("%.0f", v.seed_f2) << " |\n";
   }
   out << "\n## Postures\n\nActivations (0–1, exciters GGA … VERT), jaw angle [rad], lip aperture and "
-         "protrusion "
+         "protrusion and larynx lowering "
          "[mm]. Table 1 activations are the seed's forces divided by each group's maximum force (Buchaillard "
          "2009).\n\n| vowel | source |";
   for (vocal_tract::MuscleGroup g : vocal_tract::all_muscle_groups())
     out << ' ' << vocal_tract::to_string(g) << " |";
-  out << " jaw | aperture | protrusion | FEM |\n|---|---|";
-  for (int k = 0; k < vocal_tract::kMuscleGroupCount + 4; ++k) out << "---|";
+  out << " jaw | aperture | protrusion | larynx | FEM |\n|---|---|";
+  for (int k = 0; k < vocal_tract::kMuscleGroupCount + 5; ++k) out << "---|";
   out << '\n';
   for (const VowelOutcome& o : outcomes) {
     out << "| " << o.vowel.name << " | " << o.source << " |";
     for (int k = 0; k < o.posture.activations.size(); ++k)
       out << ' ' << fmt("%.3f", o.posture.activations[k]) << " |";
     out << ' ' << fmt("%.3f", o.posture.jaw_angle) << " | " << fmt("%.1f", 1e3 * o.posture.lip_aperture)
-        << " | " << fmt("%.1f", 1e3 * o.posture.lip_protrusion) << " | " << o.forward.fem.iterations
-        << " it |\n";
+        << " | " << fmt("%.1f", 1e3 * o.posture.lip_protrusion) << " | "
+        << fmt("%.1f", 1e3 * o.posture.larynx_lowering) << " | " << o.forward.fem.iterations << " it |\n";
   }
   if (!fit.vowels.empty()) {
     out << "\n## Fit\n\nSurrogate (log-area and length secants) from " << fit.surrogate_evaluations

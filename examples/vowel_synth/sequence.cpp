@@ -167,6 +167,7 @@ void PostureSchedule::posture_at(double t, Posture& out) const {
   out.jaw_angle = first.jaw_angle;
   out.lip_aperture = first.lip_aperture;
   out.lip_protrusion = first.lip_protrusion;
+  out.larynx_lowering = first.larynx_lowering;
   for (std::size_t k = 0; k + 1 < postures_.size(); ++k) {
     const double w = boundary_weight(static_cast<int>(k), t);
     if (w == 0.0) continue;
@@ -176,6 +177,7 @@ void PostureSchedule::posture_at(double t, Posture& out) const {
     out.jaw_angle += w * (b.jaw_angle - a.jaw_angle);
     out.lip_aperture += w * (b.lip_aperture - a.lip_aperture);
     out.lip_protrusion += w * (b.lip_protrusion - a.lip_protrusion);
+    out.larynx_lowering += w * (b.larynx_lowering - a.larynx_lowering);
   }
   // Round-off of the sums must not leave [0, 1] (the activations are blends of values inside it).
   out.activations = out.activations.cwiseMax(0.0).cwiseMin(1.0);
@@ -373,7 +375,8 @@ SequenceResult run_sequence(VowelModel& model, const PostureSchedule& schedule, 
       place_jaw_and_lips(tract, params, posture);
       placed = posture;
     }
-    const vt::AirwayRings airway = vt::rebuild_airway(tract, tongue, params);
+    vt::AirwayRings airway = vt::rebuild_airway(tract, tongue, params);
+    lower_larynx(airway, std::clamp(posture.larynx_lowering, 0.0, kMaxLarynxLowering));
     next = area_function_from_rings(airway);
     if (next.size() != sections) {
       throw std::runtime_error("sequence: the airway changed its number of sections at t = " +

@@ -22,7 +22,7 @@ int group_index(vt::MuscleGroup g) { return static_cast<int>(g); }
 
 bool same_posture(const Posture& a, const Posture& b) {
   return a.activations == b.activations && a.jaw_angle == b.jaw_angle && a.lip_aperture == b.lip_aperture &&
-         a.lip_protrusion == b.lip_protrusion;
+         a.lip_protrusion == b.lip_protrusion && a.larynx_lowering == b.larynx_lowering;
 }
 
 }  // namespace
@@ -39,6 +39,23 @@ void check_posture(const Posture& posture) {
                                   vt::to_string(vt::all_muscle_groups()[static_cast<std::size_t>(j)]) +
                                   " must be in [0, 1], got " + std::to_string(a));
     }
+  }
+  if (!(posture.larynx_lowering >= 0.0 && posture.larynx_lowering <= kMaxLarynxLowering)) {
+    throw std::invalid_argument("larynx lowering must be in [0, " + std::to_string(kMaxLarynxLowering) +
+                                "] m, got " + std::to_string(posture.larynx_lowering));
+  }
+}
+
+void lower_larynx(vt::AirwayRings& airway, double lowering) {
+  if (!(lowering >= 0.0 && lowering <= kMaxLarynxLowering)) {
+    throw std::invalid_argument("lower_larynx: lowering must be in [0, " +
+                                std::to_string(kMaxLarynxLowering) + "] m, got " + std::to_string(lowering));
+  }
+  if (lowering == 0.0) return;
+  const double s0 = airway.arc_length.size() > 0 ? airway.arc_length[0] : 0.0;
+  for (Eigen::Index k = 0; k < airway.arc_length.size(); ++k) {
+    const double s = airway.arc_length[k] - s0;
+    airway.arc_length[k] += s < kLarynxRegion ? s * lowering / kLarynxRegion : lowering;
   }
 }
 
@@ -213,7 +230,7 @@ ForwardResult VowelModel::evaluate(const Posture& posture, bool warm_start) {
                                    options_.activation_continuation_steps, 1.0 / 64.0, r.fem)) {
     throw std::runtime_error("static FEM solve failed: " + r.fem.brief_report());
   }
-  finish(start, r);
+  finish(posture, start, r);
   if (!warm_start) remember(posture, r);
   return r;
 }
@@ -237,11 +254,12 @@ ForwardResult VowelModel::evaluate_from(const Posture& posture, const Posture& s
   if (!continue_posture(start_posture, start_result.nodes, posture, 1, 1.0 / 4.0, r.fem)) {
     throw std::runtime_error("static FEM solve from the start posture failed: " + r.fem.brief_report());
   }
-  finish(start, r);
+  finish(posture, start, r);
   return r;
 }
 
-void VowelModel::finish(std::chrono::steady_clock::time_point start, ForwardResult& r) {
+void VowelModel::finish(const Posture& posture, std::chrono::steady_clock::time_point start,
+                        ForwardResult& r) {
   r.nodes = simulation_->fem().positions();
   last_equilibrium_ = r.nodes;
   r.contact = contact_->state(r.nodes);
@@ -251,6 +269,7 @@ void VowelModel::finish(std::chrono::steady_clock::time_point start, ForwardResu
   r.tongue = model_.tongue_surface;
   model_.surface_embedding.apply(r.nodes, r.tongue.vertices);
   r.airway = vt::rebuild_airway(model_, r.tongue, params_);
+  lower_larynx(r.airway, posture.larynx_lowering);
   r.tract = area_function_from_rings(r.airway);
   r.airway_seconds = seconds_since(start);
 

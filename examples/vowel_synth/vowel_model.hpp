@@ -34,7 +34,26 @@ struct Posture {
   double jaw_angle = 0.0;       ///< jaw opening about the temporomandibular axis [rad]
   double lip_aperture = 0.010;  ///< vertical lip opening at the midline [m] (model default)
   double lip_protrusion = 0.0;  ///< forward lip extension [m]
+  /// Lowering of the larynx below its rest height [m], in [0, kMaxLarynxLowering]: lengthens the lowest
+  /// part of the tract (lower_larynx), as the larynx-height parameter of Maeda's articulatory model.
+  /// The tongue and the airway walls do not move with it.
+  double larynx_lowering = 0.0;
 };
+
+/// Largest larynx lowering a posture may ask for [m] (about what rounded back vowels show, Sundberg &
+/// Nordström 1976 report up to about 1 cm).
+constexpr double kMaxLarynxLowering = 0.015;
+
+/// Length of the lowest part of the tract, from the glottis, that a larynx lowering stretches [m]: the
+/// laryngeal vestibule and the hypopharynx below the tongue root.
+constexpr double kLarynxRegion = 0.02;
+
+/// Lowers the larynx by `lowering` [m]: the rings within kLarynxRegion of the glottis move apart
+/// uniformly (arc length s → s (1 + lowering / kLarynxRegion)) and every ring above moves up by
+/// `lowering`, so that the tract is longer by `lowering` with the same cross-sections. Ring positions
+/// (centres, vertices) stay: only arc lengths change.
+/// @throws std::invalid_argument when `lowering` is outside [0, kMaxLarynxLowering].
+void lower_larynx(vocal_tract::AirwayRings& airway, double lowering);
 
 /// Result of one full forward evaluation.
 struct ForwardResult {
@@ -73,7 +92,7 @@ struct VowelModelOptions {
 };
 
 /// Throws std::invalid_argument when `posture` has not one activation per muscle group or one outside
-/// [0, 1] (naming the group).
+/// [0, 1] (naming the group), or a larynx lowering outside [0, kMaxLarynxLowering].
 void check_posture(const Posture& posture);
 
 /// The last few solves from rest, by posture. A solve from rest is a function of the posture alone, so a
@@ -184,7 +203,7 @@ class VowelModel final : public ForwardModel {
                         int fractions, double min_fraction, fem::StaticSummary& summary);
   // Surface, airway, area function and formants of the equilibrium in the FEM model; fem_seconds since
   // `start`.
-  void finish(std::chrono::steady_clock::time_point start, ForwardResult& r);
+  void finish(const Posture& posture, std::chrono::steady_clock::time_point start, ForwardResult& r);
 
   VowelModelOptions options_;
   vocal_tract::VocalTractParameters params_;
