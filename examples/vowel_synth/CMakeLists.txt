@@ -14,8 +14,8 @@ glossa_set_warnings(glossa-vowel-synth)
 install(TARGETS glossa-vowel-synth RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(GLOSSA_BUILD_TESTS)
-  # End-to-end: two vowels (/a/ and /ɪ/) with Table 1 and fitted activations and 0.3 s of audio; the
-  # program's --check verifies the outputs, the formant orderings and the fit's 15 % band; the script
+  # End-to-end: the four vowels with Table 1 and fitted activations and 0.3 s of audio; the program's
+  # --check verifies the outputs, the formant orderings and the fit's 15 % band; the script
   # also checks that an unknown muscle in --activations fails naming the file and line.
   add_test(NAME examples.vowel_synth
     COMMAND ${CMAKE_COMMAND}
