@@ -680,32 +680,8 @@ void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
   }
   std::reverse(post_order_.begin(), post_order_.end());
   vertex_motion_.assign(a.vertices().cols(), 0.0);
-  head_.assign(num_nodes, -1);
-  due_.assign(num_nodes, kInfinity);
-  overlapping_in_.assign(num_nodes, 0);
-  hits_in_.assign(num_nodes, 0);
   ignored_.clear();
   restart_ = true;
-}
-
-void FrontCollider::push(int i, int j, int state, double budget) {
-  int slot;
-  if (!free_.empty()) {
-    slot = free_.back();
-    free_.pop_back();
-  } else {
-    slot = static_cast<int>(pool_.size());
-    pool_.emplace_back();
-  }
-  pool_[slot] = {static_cast<unsigned>(j) | (static_cast<unsigned>(state) << 30), head_[i], budget, query_};
-  head_[i] = slot;
-  ++front_size_;
-  due_[i] = std::min(due_[i], budget);
-  if (state != 0) {
-    ++overlapping_in_[i];
-    ++overlapping_;
-    if (state == 2) ++hits_in_[i];
-  }
 }
 
 void FrontCollider::process(int i, int j) {
@@ -741,17 +717,17 @@ void FrontCollider::process(int i, int j) {
         ++result_->triangle_tests;
         const bool hit = faces_intersect(*qa_, *b_, identity_, R_, t_, fa, fb);
         // Kept while the clock has not moved at all: the next double above it.
-        push(i, j, hit ? 2 : 1, std::nextafter(clock_[i], kInfinity));
+        next_.push_back(make_entry(i, j, hit ? 2 : 1, std::nextafter(clock_[i], kInfinity)));
         if (hit) result_->pairs.push_back({fa, fb});
         return;
       }
     }
-    push(i, j, 0, clock_[i] + gap);
+    next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
     return;
   }
   const double gap = usable(node_gap(na, nb, identity_, R_, t_));
   if (gap > 0.0) {
-    push(i, j, 0, clock_[i] + gap);
+    next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
     return;
   }
   // Split the larger box, as collide() does.
@@ -794,30 +770,24 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     for (Eigen::Index v = 0; v < X.cols(); ++v) local_.col(v) = Rt * (X.col(v) - t_);
   }
   if (!restart_ && clock_[0] > kClockLimit * a.node(0).radius) restart_ = true;
-  if (!restart_ && front_size_ > options_.regrow_factor * std::max(front_base_, kMinFrontBase))
+  if (!restart_ && front_.size() > options_.regrow_factor * std::max(front_base_, kMinFrontBase))
     restart_ = true;
 
-  ++query_;
+  next_.clear();
   if (restart_) {
-    pool_.clear();
-    free_.clear();
-    std::fill(head_.begin(), head_.end(), -1);
-    std::fill(due_.begin(), due_.end(), kInfinity);
-    std::fill(overlapping_in_.begin(), overlapping_in_.end(), 0);
-    std::fill(hits_in_.begin(), hits_in_.end(), 0);
-    front_size_ = 0;
-    overlapping_ = 0;
+    front_.clear();
     mark_ignored_nodes(a, ignored_, ignored_prefix_, all_ignored_);
     std::fill(clock_.begin(), clock_.end(), 0.0);
     process(0, 0);
-    front_base_ = front_size_;
+    front_base_ = next_.size();
     // Room for the front up to the size that makes the next query start afresh, and for that query's
     // growth: steady-state queries then never allocate.
     const std::size_t room = static_cast<std::size_t>(
         (options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
-    pool_.reserve(room);
-    free_.reserve(room);
+    front_.reserve(room);
+    next_.reserve(room);
     ++statistics_.full_queries;
+    statistics_.candidates = 0;
     restart_ = false;
   } else {
     // Motion clocks: the largest displacement under each node in this query, summed over queries.
@@ -839,55 +809,34 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     // Leaf pairs were decided in the old pose of b: a change of pose, even one that leaves a's vertices
     // where they were in b's frame, tests them again (the triangle test runs in the world frame).
     const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
-    const int num_nodes = static_cast<int>(head_.size());
-    for (int i = 0; i < num_nodes; ++i) {
-      if (head_[i] < 0) continue;
-      const double c = clock_[i];
-      if (c < due_[i] && (same_pose || overlapping_in_[i] == 0)) {
-        // Every pair of the node is kept: only its hits are reported (pairs made in this query were
-        // reported when they were made).
-        if (hits_in_[i] > 0)
-          for (int k = head_[i]; k >= 0; k = pool_[k].next)
-            if ((pool_[k].code >> 30) == 2 && pool_[k].query != query_)
-              result.pairs.push_back(
-                  {a.leaf_face(i), b.leaf_face(static_cast<int>(pool_[k].code & kNodeMask))});
+    // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
+    // appended after the scan.
+    std::size_t kept = 0;
+    int overlapping = 0;
+    const std::size_t size = front_.size();
+    for (std::size_t k = 0; k < size; ++k) {
+      const Entry e = front_[k];
+      const unsigned state = e.code >> 30;
+      if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
+        if (state != 0) {
+          ++overlapping;
+          if (state == 2)
+            result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+        }
+        front_[kept++] = e;
         continue;
       }
-      // Walk the node's list: kept pairs are linked in again, the others tested again, and process()
-      // links their replacements in (to this node or to others).
-      int k = head_[i];
-      head_[i] = -1;
-      due_[i] = kInfinity;
-      overlapping_in_[i] = 0;
-      hits_in_[i] = 0;
-      while (k >= 0) {
-        const Entry e = pool_[k];  // a copy: process() may reuse the slot and grow the pool
-        const unsigned state = e.code >> 30;
-        if (e.query == query_ || (c < e.budget && (state == 0 || same_pose))) {
-          if (state == 2 && e.query != query_)
-            result.pairs.push_back({a.leaf_face(i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
-          pool_[k].next = head_[i];
-          head_[i] = k;
-          due_[i] = std::min(due_[i], e.budget);
-          if (state != 0) {
-            ++overlapping_in_[i];
-            if (state == 2) ++hits_in_[i];
-          }
-        } else {
-          --front_size_;
-          if (state != 0) --overlapping_;
-          free_.push_back(k);
-          ++statistics_.retested_pairs;
-          process(i, static_cast<int>(e.code & kNodeMask));
-        }
-        k = e.next;
-      }
+      ++statistics_.retested_pairs;
+      process(e.i, static_cast<int>(e.code & kNodeMask));
     }
+    front_.resize(kept);
+    statistics_.candidates = overlapping;
   }
-  statistics_.candidates = overlapping_;
+  for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
+  front_.insert(front_.end(), next_.begin(), next_.end());
   local_.swap(previous_local_);
   previous_pose_ = pose_b;
-  statistics_.front_pairs = static_cast<int>(front_size_);
+  statistics_.front_pairs = static_cast<int>(front_.size());
   result_ = nullptr;
 }
 

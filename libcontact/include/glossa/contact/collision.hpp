@@ -213,18 +213,17 @@ class FrontCollider {
   const Options& options() const { return options_; }
 
  private:
-  // A front pair (i, j), kept in the list of its node i of a: singly linked lists in one pool, so that a
-  // query visits only the nodes that have moved far enough for one of their pairs, and the front grows
-  // without allocating once the pool has reached its size.
+  // 16 bytes, since every query scans the whole front.
   struct Entry {
+    int i = 0;            // node of a
     unsigned code = 0;    // node of b, and in the top two bits the state: 0 separated, 1 overlapping leaves,
                           // 2 intersecting leaves
-    int next = -1;        // next pair of the same node of a, −1 at the end
     double budget = 0.0;  // kept while clock_[i] < budget: for a separated pair, the clock of i up to which
                           // it stays separated; for a leaf pair, just above the clock at its test
-    long query = 0;       // the query that made it (kept as it is for the rest of that query)
   };
-  void push(int i, int j, int state, double budget);
+  static Entry make_entry(int i, int j, int state, double budget) {
+    return {i, static_cast<unsigned>(j) | (static_cast<unsigned>(state) << 30), budget};
+  }
   void process(int i, int j);
   void start(MeshBvh& a, const MeshBvh& b);
 
@@ -243,15 +242,7 @@ class FrontCollider {
   Eigen::Vector3d t_ = Eigen::Vector3d::Zero();
   bool identity_ = true;
   CollisionResult* result_ = nullptr;
-  std::vector<Entry> pool_;
-  std::vector<int> free_;            // free slots of pool_
-  std::vector<int> head_;            // per node of a: its first pair, −1 for none
-  std::vector<double> due_;          // per node of a: the smallest budget of its pairs
-  std::vector<int> overlapping_in_;  // per node of a: its overlapping leaf pairs (intersecting or not)
-  std::vector<int> hits_in_;         // per node of a: its intersecting leaf pairs
-  std::size_t front_size_ = 0;
-  int overlapping_ = 0;
-  long query_ = 0;
+  std::vector<Entry> front_, next_;
   std::vector<double> clock_;        // per node of a: accumulated largest vertex displacement [m]
   std::vector<double> node_motion_;  // per node of a: largest vertex displacement in this query [m]
   std::vector<int> post_order_;      // nodes of a, children before parents
