@@ -168,18 +168,22 @@ struct FrontColliderOptions {
 ///  - A separated pair (i, j) keeps the gap g its boxes had when tested: a lower bound on the distance
 ///    between the faces under i and under j (bounding-sphere gap, or the largest gap on the six face axes
 ///    of the separating-axis test, or the gap on the first separating edge-edge axis, scaled by that axis's
-///    length <= 1: each bounds the distance from below). Each node i of `a` carries a motion clock C_i, the
-///    running sum over queries of the largest displacement of any vertex under it, measured in b's frame
-///    (so poses of `b` are covered): no vertex under i has moved by more than C_i(now) − C_i(then) since
-///    the test. While that is below g, no face under i can touch a face under j, and the pair is kept
+///    length <= 1; for two leaves also the distance of one triangle's corners to the other's plane when
+///    they all lie on one side: each bounds the distance from below; a gap counts only beyond a safety
+///    allowance of 1e-9 of itself plus the two bounding radii). Each node i of `a` carries a motion clock
+///    C_i, the running sum over queries of the largest displacement of any vertex under it, measured in b's
+///    frame (so poses of `b` are covered): no vertex under i has moved by more than C_i(now) − C_i(then)
+///    since the test. While that is below g, no face under i can touch a face under j, and the pair is kept
 ///    untested. Otherwise the pair is tested again and descended where it overlaps.
 ///  - An overlapping leaf pair keeps its triangle test's answer while none of the corners of its face of
 ///    `a` moved (and b's pose did not change); otherwise the triangles are tested again.
 /// So a query costs a scan of the front plus the tests near the contacts; faces far from `b` cost nothing
-/// until they have moved by their distance. The answer is the set of pairs collide() finds (in another
-/// order), with the same box and triangle tests, minus those of ignored faces of `a`; the tests check it
-/// against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only the nodes
-/// that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of meshes.
+/// until they have moved by their distance. The front is rebuilt from the roots when it has grown by
+/// regrow_factor, or when the root's clock exceeds 1000 root radii. The answer is the set of pairs collide()
+/// finds (in another order), with the same triangle test, minus those of ignored faces of `a`; the tests
+/// check it against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only the
+/// nodes that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of
+/// meshes.
 class FrontCollider {
  public:
   /// Tuning (see FrontColliderOptions).
