@@ -72,7 +72,7 @@ struct ArtisynthVowelModelOptions {
   /// The tongue's muscles and tissue (load_tongue_model): 11 bilateral exciters are required.
   muscle::TongueModelOptions tongue;
   /// Static solver: VowelModel's defaults (one load step, relative tolerance 1e-6) without its 1 mN
-  /// absolute tolerance, which only the penalty contact of the embedded tract needs.
+  /// absolute tolerance (the ArtiSynth model's results and tests predate it).
   fem::StaticSolverOptions solver = default_solver();
   /// A solve from rest ramps the activations and the jaw in this many equal fractions (halved on
   /// failure down to 1/64).

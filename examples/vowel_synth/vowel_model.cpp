@@ -84,9 +84,8 @@ fem::StaticSolverOptions VowelModelOptions::default_solver() {
   fem::StaticSolverOptions o;
   o.load_steps = 1;
   o.relative_tolerance = 1e-6;
-  // The penalty contact force of a point jumps (by up to about 1 mN here) where its closest wall
-  // feature changes and the normal turns, and Newton can stall just above that; 1 mN moves the tongue by
-  // micrometres and the formants by far less than 0.1 Hz.
+  // 1 mN moves the tongue by micrometres and the formants by far less than 0.1 Hz, and saves the last
+  // Newton iterations of every solve.
   o.absolute_tolerance = 1e-3;
   // Fail fast: a posture that does not converge is retried with a smaller activation fraction.
   o.max_iterations = 25;

@@ -75,18 +75,38 @@ Eigen::Vector3d TongueContactField::point(const Eigen::Matrix3Xd& x, int i) cons
   return p;
 }
 
-bool TongueContactField::closest_wall(const Eigen::Vector3d& p, double& gap, Eigen::Vector3d& normal) const {
+bool TongueContactField::closest_wall(const Eigen::Vector3d& p, WallContact& contact) const {
   bool found = false;
   for (const auto& tree : walls_) {
     const contact::ClosestPoint cp = tree->closest_point(p, options_.search_distance);
     if (cp.face < 0) continue;
-    const Eigen::Vector3d n = tree->pseudo_normal(cp);
-    const double g = (p - cp.point).dot(n);
+    const double g = (p - cp.point).dot(tree->pseudo_normal(cp));
     // Of two walls (where palate and pharynx meet) the one penetrated deepest decides.
-    if (!found || g < gap) {
-      gap = g;
-      normal = n;
-      found = true;
+    if (found && g >= contact.gap) continue;
+    found = true;
+    contact.gap = g;
+    contact.to_surface = cp.point - p;
+    // ∂q/∂p of the closest point q: the tangent plane inside a face, the edge direction on an edge,
+    // zero at a vertex (barycentric zeros tell which, as in the pseudo-normal).
+    const Eigen::Vector3d& w = cp.barycentric;
+    int zeros = 0, zero_corner = 0;
+    for (int k = 0; k < 3; ++k) {
+      if (w[k] <= 1e-12) {
+        ++zeros;
+        zero_corner = k;
+      }
+    }
+    const Eigen::Matrix3Xd& v = tree->tree().vertices();
+    const Eigen::Matrix3Xi& f = tree->tree().faces();
+    if (zeros == 0) {
+      const Eigen::Vector3d n = tree->face_normals().col(cp.face);
+      contact.dq_dp = Eigen::Matrix3d::Identity() - n * n.transpose();
+    } else if (zeros == 1) {
+      const Eigen::Vector3d t =
+          (v.col(f((zero_corner + 2) % 3, cp.face)) - v.col(f((zero_corner + 1) % 3, cp.face))).normalized();
+      contact.dq_dp = t * t.transpose();
+    } else {
+      contact.dq_dp.setZero();
     }
   }
   return found;
@@ -96,19 +116,18 @@ void TongueContactField::add_forces(const Eigen::Matrix3Xd& x, const Eigen::Matr
                                     Eigen::Matrix3Xd& f, fem::BlockAccumulator* stiffness,
                                     fem::BlockAccumulator* /*damping*/) const {
   const int n = point_count();
+  WallContact c;
   for (int i = 0; i < n; ++i) {
-    double gap = 0.0;
-    Eigen::Vector3d normal;
-    if (!closest_wall(point(x, i), gap, normal) || gap >= 0.0) continue;
+    if (!closest_wall(point(x, i), c) || c.gap >= 0.0) continue;
     const auto k = static_cast<std::size_t>(i);
-    const Eigen::Vector3d force = -stiffness_[k] * gap * normal;
+    const Eigen::Vector3d force = stiffness_[k] * c.to_surface;
     const std::array<int, 8>& nodes = nodes_[k];
     const std::array<double, 8>& w = weights_[k];
     for (std::size_t a = 0; a < 8; ++a) f.col(nodes[a]) += w[a] * force;
     if (stiffness == nullptr) continue;
-    const Eigen::Matrix3d nn = stiffness_[k] * normal * normal.transpose();
+    const Eigen::Matrix3d kp = stiffness_[k] * (Eigen::Matrix3d::Identity() - c.dq_dp);
     for (std::size_t a = 0; a < 8; ++a) {
-      for (std::size_t b = 0; b < 8; ++b) stiffness->add_block(nodes[a], nodes[b], (w[a] * w[b]) * nn);
+      for (std::size_t b = 0; b < 8; ++b) stiffness->add_block(nodes[a], nodes[b], (w[a] * w[b]) * kp);
     }
   }
 }
@@ -116,14 +135,14 @@ void TongueContactField::add_forces(const Eigen::Matrix3Xd& x, const Eigen::Matr
 ContactState TongueContactField::state(const Eigen::Matrix3Xd& x) const {
   ContactState s;
   Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  WallContact c;
   for (int i = 0; i < point_count(); ++i) {
-    double gap = 0.0;
-    Eigen::Vector3d normal;
-    if (!closest_wall(point(x, i), gap, normal) || gap >= 0.0) continue;
+    if (!closest_wall(point(x, i), c) || c.gap >= 0.0) continue;
     ++s.active_points;
-    total += -stiffness_[static_cast<std::size_t>(i)] * gap * normal;
-    if (-gap > s.max_penetration) {
-      s.max_penetration = -gap;
+    total += stiffness_[static_cast<std::size_t>(i)] * c.to_surface;
+    const double depth = c.to_surface.norm();
+    if (depth > s.max_penetration) {
+      s.max_penetration = depth;
       s.deepest_point = i;
     }
   }

@@ -8,12 +8,15 @@
 /// (SurfaceEmbedding): p_i = Σ_k w_ik x_k. For each point within `search_distance` of a wall, with q
 /// the closest point on the wall and n its outward pseudo-normal (libcontact, Bærentsen & Aanæs 2005),
 /// the gap is g = (p − q)·n (negative inside the wall). A penetrating point (g < 0) gets the penalty
-/// force f_i = −k_i g n, k_i = stiffness_per_area · A_i with A_i a third of the rest area of the faces
+/// force f_i = k_i (q − p), k_i = stiffness_per_area · A_i with A_i a third of the rest area of the faces
 /// around vertex i, so the penalty is a pressure proportional to the depth and independent of the
-/// surface resolution. The force reaches the nodes through the embedding weights (f_k = w_ik f_i), and
-/// the tangent is the consistent one of a plane contact, K_kl = Σ_i w_ik w_il k_i n nᵀ (exact inside a
-/// wall face; the curvature of the wall is neglected), so that Newton converges quadratically once the
-/// contact set is settled.
+/// surface resolution. Inside a wall face q − p = −g n; along q − p rather than along the pseudo-normal,
+/// the force stays continuous where the closest feature changes from a face to an edge or a vertex (the
+/// pseudo-normal turns there, and −g n jumped by up to a few mN, which stalled Newton). The force
+/// reaches the nodes through the embedding weights (f_k = w_ik f_i), and the tangent is the consistent
+/// one, K_kl = Σ_i w_ik w_il k_i (I − ∂q/∂p) with ∂q/∂p = I − n nᵀ inside a face, t tᵀ on an edge of
+/// direction t and 0 at a vertex, so that Newton converges quadratically once the contact set is
+/// settled.
 
 #include <Eigen/Core>
 #include <array>
@@ -77,8 +80,14 @@ class TongueContactField : public fem::ForceField {
   const TongueContactOptions& options() const { return options_; }
 
  private:
-  // Gap g, outward normal n of the closest wall point within the search distance; false when none.
-  bool closest_wall(const Eigen::Vector3d& p, double& gap, Eigen::Vector3d& normal) const;
+  // The closest wall point q within the search distance (of the wall penetrated deepest): gap, q − p
+  // and ∂q/∂p; false when there is none.
+  struct WallContact {
+    double gap = 0.0;            // (p − q)·n with n the pseudo-normal (negative inside)
+    Eigen::Vector3d to_surface;  // q − p [m]
+    Eigen::Matrix3d dq_dp;       // derivative of q with respect to p
+  };
+  bool closest_wall(const Eigen::Vector3d& p, WallContact& contact) const;
   Eigen::Vector3d point(const Eigen::Matrix3Xd& x, int i) const;
 
   TongueContactOptions options_;
