@@ -37,6 +37,33 @@ inline void distort(VolumeMesh& mesh, double amount) {
   }
 }
 
+// MacNeal & Harder 1985 patch (REFERENCES §3): the unit cube cut into 7 distorted hexahedra, the 8 cube
+// corners (nodes 0–7) and 8 interior nodes (8–15); element 0 is the inner hexahedron.
+inline VolumeMesh macneal_harder_patch() {
+  VolumeMesh mesh;
+  const double inner[8][3] = {{0.249, 0.342, 0.192}, {0.826, 0.288, 0.288}, {0.850, 0.649, 0.263},
+                              {0.273, 0.750, 0.230}, {0.320, 0.186, 0.643}, {0.677, 0.305, 0.683},
+                              {0.788, 0.693, 0.644}, {0.165, 0.745, 0.702}};
+  const double outer[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                              {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  mesh.nodes.resize(3, 16);
+  for (int i = 0; i < 8; ++i) {
+    mesh.nodes.col(i) << outer[i][0], outer[i][1], outer[i][2];
+    mesh.nodes.col(8 + i) << inner[i][0], inner[i][1], inner[i][2];
+  }
+  mesh.elements.push_back({ElementType::kHex8, {{8, 9, 10, 11, 12, 13, 14, 15}}});
+  const int faces[6][4] = {{0, 1, 2, 3}, {4, 5, 6, 7}, {0, 1, 5, 4},
+                           {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  for (const auto& f : faces) {
+    Element e{ElementType::kHex8, {{f[0], f[1], f[2], f[3], 8 + f[0], 8 + f[1], 8 + f[2], 8 + f[3]}}};
+    if (signed_volume(mesh.nodes, e) < 0.0) {
+      e.nodes = {{8 + f[0], 8 + f[1], 8 + f[2], 8 + f[3], f[0], f[1], f[2], f[3]}};
+    }
+    mesh.elements.push_back(e);
+  }
+  return mesh;
+}
+
 // One element of each linear type, not touching each other, all positive in VTK order.
 inline VolumeMesh mixed_mesh() {
   VolumeMesh m;
