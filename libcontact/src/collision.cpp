@@ -633,6 +633,11 @@ constexpr double kClockLimit = 1e3;
 // A front smaller than this never counts as grown (regrow_factor applies to larger ones).
 constexpr std::size_t kMinFrontBase = 64;
 constexpr unsigned kNodeMask = (1u << 30) - 1;  // node id bits of FrontCollider::Entry::code
+// A query is local when at most 1/kLocalFraction of the vertices moved (and b's pose did not change), and
+// at most 1/kDeadFraction of the front is dead: beyond that the full scan, which compacts the front,
+// costs about as much.
+constexpr Eigen::Index kLocalFraction = 8;
+constexpr std::size_t kDeadFraction = 4;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
@@ -680,8 +685,142 @@ void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
   }
   std::reverse(post_order_.begin(), post_order_.end());
   vertex_motion_.assign(a.vertices().cols(), 0.0);
+  // What a local query needs: parents, the leaf of each face, the faces around each vertex.
+  parent_.assign(num_nodes, -1);
+  leaf_of_face_.assign(a.num_faces(), -1);
+  for (int i = 0; i < num_nodes; ++i) {
+    const int c = a.first_child(i);
+    if (c >= 0) parent_[c] = parent_[c + 1] = i;
+    if (a.is_leaf(i)) leaf_of_face_[a.leaf_face(i)] = i;
+  }
+  const Eigen::Matrix3Xi& F = a.faces();
+  const Eigen::Index n = a.vertices().cols();
+  vertex_face_offsets_.assign(n + 1, 0);
+  for (Eigen::Index f = 0; f < F.cols(); ++f)
+    for (int k = 0; k < 3; ++k) ++vertex_face_offsets_[F(k, f) + 1];
+  for (Eigen::Index v = 0; v < n; ++v) vertex_face_offsets_[v + 1] += vertex_face_offsets_[v];
+  vertex_faces_.assign(vertex_face_offsets_[n], -1);
+  {
+    std::vector<int> fill(vertex_face_offsets_.begin(), vertex_face_offsets_.end() - 1);
+    for (Eigen::Index f = 0; f < F.cols(); ++f)
+      for (int k = 0; k < 3; ++k) vertex_faces_[fill[F(k, f)]++] = static_cast<int>(f);
+  }
+  moved_.clear();
+  moved_.reserve(n / kLocalFraction + 1);
+  vertex_stamp_.assign(n, -1);
+  node_stamp_.assign(num_nodes, -1);
+  dirty_.clear();
+  dirty_.reserve(num_nodes);
+  chain_head_.assign(num_nodes, -1);
+  chains_valid_ = false;
+  dead_ = 0;
+  overlapping_ = 0;
   ignored_.clear();
   restart_ = true;
+}
+
+void FrontCollider::build_chains() {
+  std::fill(chain_head_.begin(), chain_head_.end(), -1);
+  const int size = static_cast<int>(front_.size());
+  chain_next_.resize(front_.size());
+  hits_.clear();
+  const Entry* front = front_.data();
+  int* head = chain_head_.data();
+  int* next = chain_next_.data();
+  for (int p = 0; p < size; ++p) {
+    const int i = front[p].i;
+    next[p] = head[i];
+    head[i] = p;
+    if ((front[p].code >> 30) == 2) hits_.push_back(p);
+  }
+  chains_valid_ = true;
+}
+
+void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionResult& result) {
+  ++statistics_.local_queries;
+  ++stamp_;
+  // Motion clocks of the nodes over the moved vertices, the same values as the full update gives (it adds
+  // exact zeros everywhere else).
+  for (const int v : moved_) {
+    vertex_motion_[v] = (local_.col(v) - previous_local_.col(v)).norm();
+    vertex_stamp_[v] = stamp_;
+  }
+  auto motion_of = [&](int v) { return vertex_stamp_[v] == stamp_ ? vertex_motion_[v] : 0.0; };
+  const Eigen::Matrix3Xi& F = a.faces();
+  dirty_.clear();
+  for (const int v : moved_) {
+    for (int k = vertex_face_offsets_[v]; k < vertex_face_offsets_[v + 1]; ++k) {
+      const int f = vertex_faces_[k];
+      const int leaf = leaf_of_face_[f];
+      if (node_stamp_[leaf] == stamp_) continue;
+      const double motion = std::max({motion_of(F(0, f)), motion_of(F(1, f)), motion_of(F(2, f))});
+      node_stamp_[leaf] = stamp_;
+      node_motion_[leaf] = motion;
+      dirty_.push_back(leaf);
+      // Up to the root, or to the first ancestor that already carries at least this motion (then so do
+      // all of its ancestors).
+      for (int p = parent_[leaf]; p >= 0; p = parent_[p]) {
+        if (node_stamp_[p] != stamp_) {
+          node_stamp_[p] = stamp_;
+          node_motion_[p] = motion;
+          dirty_.push_back(p);
+        } else if (node_motion_[p] >= motion) {
+          break;
+        } else {
+          node_motion_[p] = motion;
+        }
+      }
+    }
+  }
+  for (const int i : dirty_) clock_[i] += node_motion_[i];
+  // Only the pairs of moved nodes can have used up their budgets. Their pairs are found through chains
+  // of front positions per node of a, linked once after each full scan. The intersecting pairs that keep
+  // their answer are reported first (those tested again are reported by process()).
+  if (!chains_valid_) build_chains();
+  std::size_t live = 0;
+  for (const int p : hits_) {
+    const Entry& e = front_[p];
+    if ((e.code >> 30) != 2) continue;  // no longer intersecting, or dead
+    hits_[live++] = p;
+    if (clock_[e.i] < e.budget)
+      result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+  }
+  hits_.resize(live);
+  // A retested pair usually replaces itself (still separated, with a new budget, or a leaf pair tested
+  // again) and keeps its place and chain; otherwise it dies in place (dropped by the next full scan) and
+  // its replacements, pairs of descendants, are appended and linked.
+  for (const int i : dirty_) {
+    for (int p = chain_head_[i]; p >= 0; p = chain_next_[p]) {
+      Entry& e = front_[p];
+      const unsigned state = e.code >> 30;
+      if (state == 3 || clock_[i] < e.budget) continue;
+      ++statistics_.retested_pairs;
+      if (state != 0) --overlapping_;
+      const std::size_t before = next_.size();
+      process(i, static_cast<int>(e.code & kNodeMask));
+      if (next_.size() == before + 1 && next_.back().i == i) {
+        const unsigned now = next_.back().code >> 30;
+        if (now != 0) ++overlapping_;
+        if (now == 2 && state != 2) hits_.push_back(p);
+        e = next_.back();
+        next_.pop_back();
+      } else {
+        e.code |= 3u << 30;
+        e.budget = -kInfinity;
+        ++dead_;
+      }
+    }
+  }
+  for (const Entry& e : next_) {
+    const int p = static_cast<int>(front_.size());
+    front_.push_back(e);
+    chain_next_.push_back(chain_head_[e.i]);
+    chain_head_[e.i] = p;
+    const unsigned state = e.code >> 30;
+    if (state == 2) hits_.push_back(p);
+    if (state != 0) ++overlapping_;
+  }
+  statistics_.candidates = overlapping_;
 }
 
 void FrontCollider::process(int i, int j) {
@@ -770,7 +909,7 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     for (Eigen::Index v = 0; v < X.cols(); ++v) local_.col(v) = Rt * (X.col(v) - t_);
   }
   if (!restart_ && clock_[0] > kClockLimit * a.node(0).radius) restart_ = true;
-  if (!restart_ && front_.size() > options_.regrow_factor * std::max(front_base_, kMinFrontBase))
+  if (!restart_ && front_.size() - dead_ > options_.regrow_factor * std::max(front_base_, kMinFrontBase))
     restart_ = true;
 
   next_.clear();
@@ -786,10 +925,29 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
         (options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
     front_.reserve(room);
     next_.reserve(room);
+    chain_next_.reserve(room);
+    hits_.reserve(room);
     ++statistics_.full_queries;
     statistics_.candidates = 0;
     restart_ = false;
+    dead_ = 0;
   } else {
+    // Leaf pairs were decided in the old pose of b: a change of pose, even one that leaves a's vertices
+    // where they were in b's frame, tests them again (the triangle test runs in the world frame).
+    const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
+    if (same_pose && dead_ <= front_.size() / kDeadFraction) {
+      moved_.clear();
+      const std::size_t limit = static_cast<std::size_t>(X.cols() / kLocalFraction);
+      for (Eigen::Index v = 0; v < X.cols() && moved_.size() <= limit; ++v)
+        if (local_.col(v) != previous_local_.col(v)) moved_.push_back(static_cast<int>(v));
+      if (moved_.size() <= limit) {
+        local_query(a, b, result);
+        local_.swap(previous_local_);
+        statistics_.front_pairs = static_cast<int>(front_.size() - dead_);
+        result_ = nullptr;
+        return;
+      }
+    }
     // Motion clocks: the largest displacement under each node in this query, summed over queries.
     for (Eigen::Index v = 0; v < X.cols(); ++v)
       vertex_motion_[v] = (local_.col(v) - previous_local_.col(v)).norm();
@@ -806,9 +964,6 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
       node_motion_[i] = motion;
       clock_[i] += motion;
     }
-    // Leaf pairs were decided in the old pose of b: a change of pose, even one that leaves a's vertices
-    // where they were in b's frame, tests them again (the triangle test runs in the world frame).
-    const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
     // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
     // appended after the scan.
     std::size_t kept = 0;
@@ -826,14 +981,18 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
         front_[kept++] = e;
         continue;
       }
+      if (state == 3) continue;  // dead: replaced by a local query
       ++statistics_.retested_pairs;
       process(e.i, static_cast<int>(e.code & kNodeMask));
     }
     front_.resize(kept);
     statistics_.candidates = overlapping;
+    dead_ = 0;
   }
+  chains_valid_ = false;
   for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
   front_.insert(front_.end(), next_.begin(), next_.end());
+  overlapping_ = statistics_.candidates;
   local_.swap(previous_local_);
   previous_pose_ = pose_b;
   statistics_.front_pairs = static_cast<int>(front_.size());

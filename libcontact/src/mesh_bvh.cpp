@@ -73,16 +73,21 @@ void MeshBvh::build() {
     }
     node_vertex_offsets_[i + 1] = static_cast<int>(node_vertices_.size());
   }
-  // Breadth-first order reversed: children before their parents.
-  bottom_up_.assign(1, 0);
-  for (std::size_t k = 0; k < bottom_up_.size(); ++k) {
-    const int c = nodes_[bottom_up_[k]].first_child;
-    if (c >= 0) {
-      bottom_up_.push_back(c);
-      bottom_up_.push_back(c + 1);
-    }
+  // Parents and the leaves around each vertex, so that a change of a few vertices marks only their paths.
+  parent_.assign(num_bvs, -1);
+  std::vector<int> leaf_of_face(m, -1);
+  for (int i = 0; i < num_bvs; ++i) {
+    if (nodes_[i].first_child >= 0) parent_[nodes_[i].first_child] = parent_[nodes_[i].first_child + 1] = i;
+    if (nodes_[i].face >= 0) leaf_of_face[nodes_[i].face] = i;
   }
-  std::reverse(bottom_up_.begin(), bottom_up_.end());
+  vertex_leaf_offsets_.assign(n + 1, 0);
+  for (int f = 0; f < m; ++f)
+    for (int c = 0; c < 3; ++c) ++vertex_leaf_offsets_[F_(c, f) + 1];
+  for (int v = 0; v < n; ++v) vertex_leaf_offsets_[v + 1] += vertex_leaf_offsets_[v];
+  vertex_leaves_.assign(vertex_leaf_offsets_[n], -1);
+  std::vector<int> fill(vertex_leaf_offsets_.begin(), vertex_leaf_offsets_.end() - 1);
+  for (int f = 0; f < m; ++f)
+    for (int c = 0; c < 3; ++c) vertex_leaves_[fill[F_(c, f)]++] = leaf_of_face[f];
   node_changed_.assign(num_bvs, 0);
   vertex_changed_.assign(n, 0);
   refit_boxes();
@@ -115,14 +120,13 @@ void MeshBvh::set_vertices(const Eigen::Matrix3Xd& V) {
     fitted_ = false;
     return;
   }
-  for (const int i : bottom_up_) {
-    const Node& node = nodes_[i];
-    const bool changed =
-        node.face >= 0
-            ? vertex_changed_[F_(0, node.face)] || vertex_changed_[F_(1, node.face)] ||
-                  vertex_changed_[F_(2, node.face)]
-            : node_changed_[node.first_child] == version_ || node_changed_[node.first_child + 1] == version_;
-    if (changed) node_changed_[i] = version_;
+  // The leaves around the changed vertices and their ancestors, up to the first one already marked (its
+  // ancestors are then marked too).
+  for (Eigen::Index v = 0; v < V.cols(); ++v) {
+    if (!vertex_changed_[v]) continue;
+    for (int k = vertex_leaf_offsets_[v]; k < vertex_leaf_offsets_[v + 1]; ++k)
+      for (int i = vertex_leaves_[k]; i >= 0 && node_changed_[i] != version_; i = parent_[i])
+        node_changed_[i] = version_;
   }
   fitted_ = false;
 }

@@ -192,6 +192,72 @@ TEST(FrontCollider, FarSurfacesAreNotTestedAgainUntilTheyHaveMovedByTheirGap) {
   EXPECT_LE(collider.statistics().full_queries, 3);
 }
 
+TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
+  // As in a contact projection: a general step of the soft sphere and of the body's pose, then rounds in
+  // which only a few vertices move (by 0.01-2 mm, so that pairs are kept, tested again in place, and
+  // split, and intersecting leaf pairs come and go), with the pose unchanged: those queries are local.
+  // A round that moves more than an eighth of the vertices takes the full scan. Every query must equal
+  // brute force and the tree query, across local and full queries in any order.
+  std::mt19937 rng(149);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
+  const TriangleMesh rigid = test::icosphere(2, 0.015, Eigen::Vector3d::Zero());
+  const int n = static_cast<int>(soft.vertices.cols());
+  std::uniform_int_distribution<int> vertex(0, n - 1);
+  MeshBvh tree(soft.vertices, soft.faces);
+  MeshBvh reference_tree(soft.vertices, soft.faces);
+  const MeshBvh rigid_tree(rigid.vertices, rigid.faces);
+  FrontCollider collider;
+  CollisionResult front, full, brute;
+  Eigen::Matrix3Xd X = soft.vertices;
+  Eigen::Isometry3d pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.0, 0.0);
+  int local_rounds = 0, total_pairs = 0;
+  long split_before = 0;
+  auto query = [&](const char* what, int step, int round) {
+    tree.set_vertices(X);
+    collider.collide(tree, rigid_tree, pose, front);
+    reference_tree.refit(X);
+    collide(reference_tree, rigid_tree, pose, CollisionRequest{}, full);
+    collide_brute_force(X, soft.faces, rigid.vertices, rigid.faces, pose, brute);
+    ASSERT_EQ(sorted_pairs(front), sorted_pairs(brute)) << what << ", step " << step << ", round " << round;
+    ASSERT_EQ(sorted_pairs(full), sorted_pairs(brute)) << what << ", step " << step << ", round " << round;
+    // No pair is reported twice.
+    const auto pairs = sorted_pairs(front);
+    ASSERT_EQ(std::adjacent_find(pairs.begin(), pairs.end()), pairs.end());
+    ASSERT_GE(collider.statistics().candidates, static_cast<int>(front.pairs.size()));
+    total_pairs += static_cast<int>(brute.pairs.size());
+  };
+  for (int step = 0; step < 30; ++step) {
+    X = test::deform(X, 2e-4, 0.02, rng);
+    Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+    delta.linear() =
+        Eigen::AngleAxisd(0.002, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix();
+    pose = delta * pose;
+    query("general step", step, 0);
+    for (int round = 1; round <= 4; ++round) {
+      const long local_before = collider.statistics().local_queries;
+      // Round 4 of every fifth step moves a sixth of the vertices: more than the local limit.
+      const bool many = round == 4 && step % 5 == 0;
+      const int moved = many ? n / 6 : 1 + vertex(rng) % 12;
+      const double size = round == 3 ? 2e-3 : (round == 2 ? 1e-5 : 3e-4);
+      for (int k = 0; k < moved; ++k) X.col(vertex(rng)) += size * Eigen::Vector3d(u(rng), u(rng), u(rng));
+      query(many ? "many vertices" : "few vertices", step, round);
+      const long local_now = collider.statistics().local_queries;
+      if (many) {
+        ASSERT_EQ(local_now, local_before) << "step " << step;
+      } else {
+        local_rounds += static_cast<int>(local_now - local_before);
+      }
+    }
+    split_before = collider.statistics().retested_pairs;
+  }
+  EXPECT_GT(total_pairs, 2000);
+  EXPECT_GT(split_before, 0);
+  // Nearly every few-vertex round (114 of them) was local (a full scan only when dead pairs piled up).
+  EXPECT_GT(local_rounds, 100) << local_rounds;
+  EXPECT_EQ(collider.statistics().full_queries, 1);
+}
+
 TEST(FrontCollider, IgnoredFacesOptionsAndRestarts) {
   std::mt19937 rng(137);
   const TriangleMesh soft = test::icosphere(3, 0.02, Eigen::Vector3d(0.0, 0.0, 0.015));

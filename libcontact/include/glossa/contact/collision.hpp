@@ -71,6 +71,9 @@ struct CoherenceStatistics {
   /// their separation (or, for overlapping leaf pairs, because a corner moved)
   long retested_pairs = 0;
   int front_pairs = 0;  ///< FrontCollider: node pairs in the front after the last query
+  /// FrontCollider: queries answered locally, from the front pairs of the nodes over the moved vertices
+  /// only (few vertices moved and the pose of `b` unchanged, e.g. between projection rounds)
+  long local_queries = 0;
 };
 
 /// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b`, from one time step to the
@@ -178,11 +181,16 @@ struct FrontColliderOptions {
 ///  - An overlapping leaf pair keeps its triangle test's answer while none of the corners of its face of
 ///    `a` moved (and b's pose did not change); otherwise the triangles are tested again.
 /// So a query costs a scan of the front plus the tests near the contacts; faces far from `b` cost nothing
-/// until they have moved by their distance. The front is rebuilt from the roots when it has grown by
-/// regrow_factor, or when the root's clock exceeds 1000 root radii. The answer is the set of pairs collide()
-/// finds (in another order), with the same triangle test, minus those of ignored faces of `a`; the tests
-/// check it against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only the
-/// nodes that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of
+/// until they have moved by their distance. When only a few vertices moved (at most 1/8 of them) and the
+/// pose of `b` did not change — the re-detections between the rounds of a contact projection — the query
+/// is local: it updates the clocks of the nodes over the moved vertices only and visits only their front
+/// pairs, through chains of front positions per node (linked at the first local query after a full scan,
+/// then kept up to date); a retested pair is replaced in place, or, when it splits, marked dead and
+/// dropped by the next full scan, which compacts the front. The front is rebuilt from the roots when it has
+/// grown by regrow_factor, or when the root's clock exceeds 1000 root radii. The answer is the set of pairs
+/// collide() finds (in another order), with the same triangle test, minus those of ignored faces of `a`; the
+/// tests check it against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only
+/// the nodes that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of
 /// meshes.
 class FrontCollider {
  public:
@@ -221,7 +229,7 @@ class FrontCollider {
   struct Entry {
     int i = 0;            // node of a
     unsigned code = 0;    // node of b, and in the top two bits the state: 0 separated, 1 overlapping leaves,
-                          // 2 intersecting leaves
+                          // 2 intersecting leaves, 3 dead (replaced by a local query's retest)
     double budget = 0.0;  // kept while clock_[i] < budget: for a separated pair, the clock of i up to which
                           // it stays separated; for a leaf pair, just above the clock at its test
   };
@@ -230,6 +238,8 @@ class FrontCollider {
   }
   void process(int i, int j);
   void start(MeshBvh& a, const MeshBvh& b);
+  void local_query(const MeshBvh& a, const MeshBvh& b, CollisionResult& result);
+  void build_chains();
 
   Options options_;
   CoherenceStatistics statistics_;
@@ -257,6 +267,21 @@ class FrontCollider {
   std::vector<char> ignored_;      // per face of a
   std::vector<char> all_ignored_;  // per node of a: all its faces ignored
   std::vector<int> ignored_prefix_;
+  // Local queries (few moved vertices, same pose of b).
+  std::vector<int> parent_;                              // per node of a, −1 for the root
+  std::vector<int> leaf_of_face_;                        // per face of a: its leaf node
+  std::vector<int> vertex_face_offsets_, vertex_faces_;  // faces around each vertex of a (CSR)
+  std::vector<int> moved_;                               // vertices of a that moved in this query
+  std::vector<long> vertex_stamp_;  // per vertex of a: query at which vertex_motion_ was set
+  std::vector<long> node_stamp_;    // per node of a: query at which node_motion_ was set
+  std::vector<int> dirty_;          // nodes of a over the moved vertices
+  long stamp_ = 0;                  // counts the queries, for the stamps
+  bool chains_valid_ = false;       // chain_head_, chain_next_ and hits_ describe front_
+  std::vector<int> chain_head_;     // per node of a: last front position with that node, −1 if none
+  std::vector<int> chain_next_;     // per front position: the previous one with the same node, or −1
+  std::vector<int> hits_;           // front positions of intersecting leaf pairs (some may be stale)
+  std::size_t dead_ = 0;            // dead entries in front_ (retested by a local query)
+  int overlapping_ = 0;             // live overlapping leaf pairs in front_
 };
 
 /// The same answer by testing every pair of faces (O(m_a m_b)); the reference for tests and benchmarks.

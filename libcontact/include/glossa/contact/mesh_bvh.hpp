@@ -137,8 +137,9 @@ class MeshBvh {
   long build_count_ = 0;
   std::vector<long> node_version_;  // version_ of the vertices each box was last fitted to
   std::vector<long> node_changed_;  // version_ at which a vertex under the node last changed
-  std::vector<int> bottom_up_;      // node ids, children before their parents
   std::vector<char> vertex_changed_;
+  std::vector<int> parent_;                               // per node, −1 for the root
+  std::vector<int> vertex_leaf_offsets_, vertex_leaves_;  // leaves of the faces around each vertex (CSR)
 };
 
 }  // namespace glossa::contact
