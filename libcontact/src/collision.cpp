@@ -6,6 +6,7 @@
 #include <glossa/contact/triangle_intersection.hpp>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
 
 namespace glossa::contact {
 
@@ -965,26 +966,33 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
       clock_[i] += motion;
     }
     // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
-    // appended after the scan.
+    // appended after the scan. Dead pairs (left by local queries) are dropped; the test for them is
+    // compiled only into the loop that runs when there are any, since this loop is the scan.
     std::size_t kept = 0;
     int overlapping = 0;
     const std::size_t size = front_.size();
-    for (std::size_t k = 0; k < size; ++k) {
-      const Entry e = front_[k];
-      const unsigned state = e.code >> 30;
-      if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
-        if (state != 0) {
-          ++overlapping;
-          if (state == 2)
-            result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+    auto scan = [&](auto may_have_dead) {
+      for (std::size_t k = 0; k < size; ++k) {
+        const Entry e = front_[k];
+        const unsigned state = e.code >> 30;
+        if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
+          if (state != 0) {
+            ++overlapping;
+            if (state == 2)
+              result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+          }
+          front_[kept++] = e;
+          continue;
         }
-        front_[kept++] = e;
-        continue;
+        if (decltype(may_have_dead)::value && state == 3) continue;
+        ++statistics_.retested_pairs;
+        process(e.i, static_cast<int>(e.code & kNodeMask));
       }
-      if (state == 3) continue;  // dead: replaced by a local query
-      ++statistics_.retested_pairs;
-      process(e.i, static_cast<int>(e.code & kNodeMask));
-    }
+    };
+    if (dead_ > 0)
+      scan(std::true_type());
+    else
+      scan(std::false_type());
     front_.resize(kept);
     statistics_.candidates = overlapping;
     dead_ = 0;
