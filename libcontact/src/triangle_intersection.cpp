@@ -138,9 +138,17 @@ bool segment_triangle(const Vec3& a, const Vec3& b, int sa, int sb, const Vec3 t
   if (sa * sb > 0) return false;
   if (sa == 0 && sb == 0) return coplanar_segment_triangle(a, b, t, normal);
   // The line through a and b pierces the plane once; it passes through the triangle when it turns the
-  // same way around all three edges (Plücker side tests).
-  const int s0 = orientation_sign(a, b, t[0], t[1]), s1 = orientation_sign(a, b, t[1], t[2]),
-            s2 = orientation_sign(a, b, t[2], t[0]);
+  // same way around all three edges (Plücker side tests). These are orientation_sign(a, b, t[k],
+  // t[k + 1]) with the differences and squared lengths they share computed once (the same arithmetic,
+  // so the same signs); opposite signs on the first two edges already decide.
+  const Vec3 u = b - a;
+  const double uu = u.squaredNorm();
+  const Vec3 d[3] = {t[0] - a, t[1] - a, t[2] - a};
+  const double dd[3] = {d[0].squaredNorm(), d[1].squaredNorm(), d[2].squaredNorm()};
+  auto side = [&](int k, int l) { return sign_with_tolerance(u.cross(d[k]).dot(d[l]), uu * dd[k] * dd[l]); };
+  const int s0 = side(0, 1), s1 = side(1, 2);
+  if (s0 * s1 < 0) return false;
+  const int s2 = side(2, 0);
   if (s0 == 0 && s1 == 0 && s2 == 0) return coplanar_segment_triangle(a, b, t, normal);
   const bool has_neg = s0 < 0 || s1 < 0 || s2<0, has_pos = s0> 0 || s1 > 0 || s2 > 0;
   return !(has_neg && has_pos);
