@@ -635,10 +635,10 @@ constexpr double kClockLimit = 1e3;
 constexpr std::size_t kMinFrontBase = 64;
 constexpr unsigned kNodeMask = (1u << 30) - 1;  // node id bits of FrontCollider::Entry::code
 // A query is local when at most 1/kLocalFraction of the vertices moved (and b's pose did not change), and
-// at most 1/kDeadFraction of the front is dead; beyond that a full scan compacts the front (dead pairs
-// cost a comparison in every scan until then).
+// at most 1/kDeadFraction of the front is dead: beyond that the full scan, which compacts the front,
+// costs about as much.
 constexpr Eigen::Index kLocalFraction = 8;
-constexpr std::size_t kDeadFraction = 64;
+constexpr std::size_t kDeadFraction = 4;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
@@ -775,23 +775,53 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
   }
   for (const int i : dirty_) clock_[i] += node_motion_[i];
   // Only the pairs of moved nodes can have used up their budgets. Their pairs are found through chains
-  // of front positions per node of a, linked at the first local query after the front was compacted.
-  // The intersecting pairs that keep their answer are reported first (those tested again are reported
-  // by process()).
+  // of front positions per node of a, linked once after each full scan. The intersecting pairs that keep
+  // their answer are reported first (those tested again are reported by process()).
   if (!chains_valid_) build_chains();
+  std::size_t live = 0;
   for (const int p : hits_) {
     const Entry& e = front_[p];
+    if ((e.code >> 30) != 2) continue;  // no longer intersecting, or dead
+    hits_[live++] = p;
     if (clock_[e.i] < e.budget)
       result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
   }
+  hits_.resize(live);
+  // A retested pair usually replaces itself (still separated, with a new budget, or a leaf pair tested
+  // again) and keeps its place and chain; otherwise it dies in place (dropped by the next full scan) and
+  // its replacements, pairs of descendants, are appended and linked.
   for (const int i : dirty_) {
     for (int p = chain_head_[i]; p >= 0; p = chain_next_[p]) {
-      const Entry& e = front_[p];
-      if ((e.code >> 30) == 3 || clock_[i] < e.budget) continue;
-      retest(static_cast<std::size_t>(p));
+      Entry& e = front_[p];
+      const unsigned state = e.code >> 30;
+      if (state == 3 || clock_[i] < e.budget) continue;
+      ++statistics_.retested_pairs;
+      if (state != 0) --overlapping_;
+      const std::size_t before = next_.size();
+      process(i, static_cast<int>(e.code & kNodeMask));
+      if (next_.size() == before + 1 && next_.back().i == i) {
+        const unsigned now = next_.back().code >> 30;
+        if (now != 0) ++overlapping_;
+        if (now == 2 && state != 2) hits_.push_back(p);
+        e = next_.back();
+        next_.pop_back();
+      } else {
+        e.code |= 3u << 30;
+        e.budget = -kInfinity;
+        ++dead_;
+      }
     }
   }
-  append_next();
+  for (const Entry& e : next_) {
+    const int p = static_cast<int>(front_.size());
+    front_.push_back(e);
+    chain_next_.push_back(chain_head_[e.i]);
+    chain_head_[e.i] = p;
+    const unsigned state = e.code >> 30;
+    if (state == 2) hits_.push_back(p);
+    if (state != 0) ++overlapping_;
+  }
+  statistics_.candidates = overlapping_;
 }
 
 void FrontCollider::process(int i, int j) {
@@ -890,19 +920,18 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     std::fill(clock_.begin(), clock_.end(), 0.0);
     process(0, 0);
     front_base_ = next_.size();
-    // Room for the front up to the size that makes the next query start afresh, with the dead pairs
-    // (at most a third of the live ones), and for that query's growth: steady-state queries then never
-    // allocate.
+    // Room for the front up to the size that makes the next query start afresh, and for that query's
+    // growth: steady-state queries then never allocate.
     const std::size_t room = static_cast<std::size_t>(
-        (2.0 * options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
+        (options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
     front_.reserve(room);
     next_.reserve(room);
     chain_next_.reserve(room);
     hits_.reserve(room);
     ++statistics_.full_queries;
+    statistics_.candidates = 0;
     restart_ = false;
     dead_ = 0;
-    overlapping_ = 0;
   } else {
     // Leaf pairs were decided in the old pose of b: a change of pose, even one that leaves a's vertices
     // where they were in b's frame, tests them again (the triangle test runs in the world frame).
@@ -914,7 +943,9 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
         if (local_.col(v) != previous_local_.col(v)) moved_.push_back(static_cast<int>(v));
       if (moved_.size() <= limit) {
         local_query(a, b, result);
-        finish(pose_b);
+        local_.swap(previous_local_);
+        statistics_.front_pairs = static_cast<int>(front_.size() - dead_);
+        result_ = nullptr;
         return;
       }
     }
@@ -934,105 +965,45 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
       node_motion_[i] = motion;
       clock_[i] += motion;
     }
-    if (dead_ <= front_.size() / kDeadFraction) {
-      // The scan leaves the front in place: a retested pair is replaced where it is (or dies there), so
-      // positions, and the chains of the local queries, stay valid; there is no store for a kept pair.
-      const std::size_t size = front_.size();
+    // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
+    // appended after the scan. Dead pairs (left by local queries) are dropped; the test for them is
+    // compiled only into the loop that runs when there are any, since this loop is the scan.
+    std::size_t kept = 0;
+    int overlapping = 0;
+    const std::size_t size = front_.size();
+    auto scan = [&](auto may_have_dead) {
       for (std::size_t k = 0; k < size; ++k) {
         const Entry e = front_[k];
         const unsigned state = e.code >> 30;
         if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
-          if (state == 2)
-            result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+          if (state != 0) {
+            ++overlapping;
+            if (state == 2)
+              result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
+          }
+          front_[kept++] = e;
           continue;
         }
-        if (state == 3) continue;  // dead
-        retest(k);
+        if (decltype(may_have_dead)::value && state == 3) continue;
+        ++statistics_.retested_pairs;
+        process(e.i, static_cast<int>(e.code & kNodeMask));
       }
-      append_next();
-      finish(pose_b);
-      return;
-    }
-    // Too many dead pairs: the kept pairs are compacted, the dead ones dropped, the chains dropped too.
-    std::size_t kept = 0;
-    int overlapping = 0;
-    const std::size_t size = front_.size();
-    for (std::size_t k = 0; k < size; ++k) {
-      const Entry e = front_[k];
-      const unsigned state = e.code >> 30;
-      if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
-        if (state != 0) {
-          ++overlapping;
-          if (state == 2)
-            result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
-        }
-        front_[kept++] = e;
-        continue;
-      }
-      if (state == 3) continue;
-      ++statistics_.retested_pairs;
-      process(e.i, static_cast<int>(e.code & kNodeMask));
-    }
+    };
+    if (dead_ > 0)
+      scan(std::true_type());
+    else
+      scan(std::false_type());
     front_.resize(kept);
-    overlapping_ = overlapping;
+    statistics_.candidates = overlapping;
     dead_ = 0;
   }
   chains_valid_ = false;
-  append_next();
-  finish(pose_b);
-}
-
-void FrontCollider::retest(std::size_t p) {
-  Entry& e = front_[p];  // process() appends to next_ only: the reference stays valid
-  const unsigned state = e.code >> 30;
-  const int i = e.i;
-  ++statistics_.retested_pairs;
-  if (state != 0) --overlapping_;
-  const std::size_t before = next_.size();
-  process(i, static_cast<int>(e.code & kNodeMask));
-  // Usually the pair replaces itself (still separated, with a new budget, or a leaf pair tested again)
-  // and keeps its place and chain; otherwise it dies in place and its replacements, pairs of
-  // descendants, are appended by append_next().
-  if (next_.size() == before + 1 && next_.back().i == i) {
-    const unsigned now = next_.back().code >> 30;
-    if (now != 0) ++overlapping_;
-    if (chains_valid_ && now == 2 && state != 2) hits_.push_back(static_cast<int>(p));
-    e = next_.back();
-    next_.pop_back();
-  } else {
-    e.code |= 3u << 30;
-    e.budget = -kInfinity;
-    ++dead_;
-  }
-}
-
-void FrontCollider::append_next() {
-  if (!chains_valid_) {
-    for (const Entry& e : next_) overlapping_ += (e.code >> 30) != 0 ? 1 : 0;
-    front_.insert(front_.end(), next_.begin(), next_.end());
-    return;
-  }
-  for (const Entry& e : next_) {
-    const int p = static_cast<int>(front_.size());
-    front_.push_back(e);
-    const unsigned state = e.code >> 30;
-    if (state != 0) ++overlapping_;
-    chain_next_.push_back(chain_head_[e.i]);
-    chain_head_[e.i] = p;
-    if (state == 2) hits_.push_back(p);
-  }
-  // The list keeps exactly the intersecting pairs: pairs that stopped intersecting (or died) leave it.
-  std::size_t live = 0;
-  for (const int p : hits_)
-    if ((front_[p].code >> 30) == 2) hits_[live++] = p;
-  hits_.resize(live);
-}
-
-void FrontCollider::finish(const Eigen::Isometry3d& pose_b) {
-  statistics_.candidates = overlapping_;
+  for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
+  front_.insert(front_.end(), next_.begin(), next_.end());
+  overlapping_ = statistics_.candidates;
   local_.swap(previous_local_);
   previous_pose_ = pose_b;
-  statistics_.front_pairs = static_cast<int>(front_.size() - dead_);
+  statistics_.front_pairs = static_cast<int>(front_.size());
   result_ = nullptr;
 }
 

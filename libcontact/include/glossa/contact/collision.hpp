@@ -181,18 +181,17 @@ struct FrontColliderOptions {
 ///  - An overlapping leaf pair keeps its triangle test's answer while none of the corners of its face of
 ///    `a` moved (and b's pose did not change); otherwise the triangles are tested again.
 /// So a query costs a scan of the front plus the tests near the contacts; faces far from `b` cost nothing
-/// until they have moved by their distance. A retested pair is replaced in place (a separated pair with a
-/// new gap, a leaf pair tested again); one that splits is marked dead in place and its replacements are
-/// appended; the front is compacted when more than 1/64 of it is dead. When only a few vertices moved (at
-/// most 1/8 of them) and the pose of `b` did not change — the re-detections between the rounds of a
-/// contact projection — the query is local: it updates the clocks of the nodes over the moved vertices
-/// only and visits only their front pairs, through chains of front positions per node (linked at the
-/// first local query after a compaction, then kept up to date by every query). The front is rebuilt from the
-/// roots when it has grown by regrow_factor, or when the root's clock exceeds 1000 root radii. The answer is
-/// the set of pairs collide() finds (in another order), with the same triangle test, minus those of ignored
-/// faces of `a`; the tests check it against collide() and brute force. `a`'s boxes may be stale
-/// (MeshBvh::set_vertices): only the nodes that a test reaches are fitted (MeshBvh::fit_node). Not
-/// thread-safe; one collider per pair of meshes.
+/// until they have moved by their distance. When only a few vertices moved (at most 1/8 of them) and the
+/// pose of `b` did not change — the re-detections between the rounds of a contact projection — the query
+/// is local: it updates the clocks of the nodes over the moved vertices only and visits only their front
+/// pairs, through chains of front positions per node (linked at the first local query after a full scan,
+/// then kept up to date); a retested pair is replaced in place, or, when it splits, marked dead and
+/// dropped by the next full scan, which compacts the front. The front is rebuilt from the roots when it has
+/// grown by regrow_factor, or when the root's clock exceeds 1000 root radii. The answer is the set of pairs
+/// collide() finds (in another order), with the same triangle test, minus those of ignored faces of `a`; the
+/// tests check it against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only
+/// the nodes that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of
+/// meshes.
 class FrontCollider {
  public:
   /// Tuning (see FrontColliderOptions).
@@ -241,9 +240,6 @@ class FrontCollider {
   void start(MeshBvh& a, const MeshBvh& b);
   void local_query(const MeshBvh& a, const MeshBvh& b, CollisionResult& result);
   void build_chains();
-  void retest(std::size_t p);
-  void append_next();
-  void finish(const Eigen::Isometry3d& pose_b);
 
   Options options_;
   CoherenceStatistics statistics_;
