@@ -197,7 +197,7 @@ TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
   // which only a few vertices move (by 0.01-2 mm, so that pairs are kept, tested again in place, and
   // split, and intersecting leaf pairs come and go), with the pose unchanged: those queries are local.
   // A round that moves more than an eighth of the vertices takes the full scan. Every query must equal
-  // brute force and the tree query, across local and full queries in any order.
+  // the tree query (and that brute force), across local and full queries in any order.
   std::mt19937 rng(149);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const TriangleMesh soft = test::icosphere(2, 0.02, Eigen::Vector3d::Zero());
@@ -218,14 +218,18 @@ TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
     collider.collide(tree, rigid_tree, pose, front);
     reference_tree.refit(X);
     collide(reference_tree, rigid_tree, pose, CollisionRequest{}, full);
-    collide_brute_force(X, soft.faces, rigid.vertices, rigid.faces, pose, brute);
-    ASSERT_EQ(sorted_pairs(front), sorted_pairs(brute)) << what << ", step " << step << ", round " << round;
-    ASSERT_EQ(sorted_pairs(full), sorted_pairs(brute)) << what << ", step " << step << ", round " << round;
+    ASSERT_EQ(sorted_pairs(front), sorted_pairs(full)) << what << ", step " << step << ", round " << round;
+    // The tree query against brute force on every third query (brute force dominates the test's time,
+    // and the sanitizer build runs it too).
+    if ((5 * step + round) % 3 == 0) {
+      collide_brute_force(X, soft.faces, rigid.vertices, rigid.faces, pose, brute);
+      ASSERT_EQ(sorted_pairs(full), sorted_pairs(brute)) << what << ", step " << step << ", round " << round;
+    }
     // No pair is reported twice.
     const auto pairs = sorted_pairs(front);
     ASSERT_EQ(std::adjacent_find(pairs.begin(), pairs.end()), pairs.end());
     ASSERT_GE(collider.statistics().candidates, static_cast<int>(front.pairs.size()));
-    total_pairs += static_cast<int>(brute.pairs.size());
+    total_pairs += static_cast<int>(full.pairs.size());
   };
   for (int step = 0; step < 30; ++step) {
     X = test::deform(X, 2e-4, 0.02, rng);
