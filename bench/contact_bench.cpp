@@ -157,7 +157,7 @@ std::string detection_label(const benchmark::State& state) {
 
 void coherence_counters(benchmark::State& state, const glossa::contact::ContactDetector& detector) {
   if (!detector.options().temporal_coherence) return;
-  double full = 0, direct = 0, faces = 0, candidates = 0, queries = 0, retested = 0, front = 0;
+  double full = 0, direct = 0, faces = 0, candidates = 0, queries = 0, retested = 0, front = 0, local = 0;
   for (int b = 0; b < detector.num_bodies(); ++b) {
     const auto& st = detector.coherence_statistics(b);
     full += static_cast<double>(st.full_queries);
@@ -167,6 +167,7 @@ void coherence_counters(benchmark::State& state, const glossa::contact::ContactD
     queries += static_cast<double>(st.queries);
     retested += static_cast<double>(st.retested_pairs);
     front += st.front_pairs;
+    local += static_cast<double>(st.local_queries);
   }
   state.counters["full_query_share"] = full / queries;
   state.counters["candidates_last"] = candidates;
@@ -174,6 +175,8 @@ void coherence_counters(benchmark::State& state, const glossa::contact::ContactD
     // per query of one body
     state.counters["retested_pairs_per_query"] = retested / queries;
     state.counters["front_pairs_last"] = front;
+    // queries answered locally (few vertices moved, e.g. the re-detections between projection rounds)
+    state.counters["local_query_share"] = local / queries;
   } else {
     state.counters["direct_query_share"] = direct / queries;
     state.counters["requeried_faces_per_query"] = faces / queries;
