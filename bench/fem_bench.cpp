@@ -137,7 +137,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
                                                     ? &direct_trajectory(tissue, NewtonMode::kFullNewton)
                                                     : nullptr;
   double max_diff = 0.0, max_newton_diff = 0.0;
-  double wall = 0.0, assembly = 0.0, factor = 0.0;
+  double wall = 0.0, assembly = 0.0, factor = 0.0, solve = 0.0;
   long iterations = 0, steps = 0, failures = 0, factorizations = 0, cg = 0;
   double sag = 0.0, min_det = 1.0;
   for (auto _ : state) {
@@ -151,6 +151,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
       cg += summary.cg_iterations;
       assembly += summary.assembly_seconds;
       factor += summary.factorization_seconds;
+      solve += summary.solve_seconds;
       min_det = std::min(min_det, summary.min_det_f);
       if (reference != nullptr) {
         max_diff = std::max(max_diff, (model->positions() - (*reference)[s]).cwiseAbs().maxCoeff());
@@ -172,6 +173,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
   state.counters["newton_iterations_per_step"] = static_cast<double>(iterations) / static_cast<double>(steps);
   state.counters["assembly_ms_per_step"] = 1e3 * assembly / static_cast<double>(steps);
   state.counters["factorization_ms_per_step"] = 1e3 * factor / static_cast<double>(steps);
+  state.counters["solve_ms_per_step"] = 1e3 * solve / static_cast<double>(steps);
   state.counters["factorizations_per_step"] =
       static_cast<double>(factorizations) / static_cast<double>(steps);
   state.counters["cg_iterations_per_step"] = static_cast<double>(cg) / static_cast<double>(steps);

@@ -200,20 +200,32 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
   const double W11 = 2.0 * c_.c20;
   const double W22 = 2.0 * c_.c02;
   const double W12 = c_.c11;
-  const Eigen::Matrix3d B = F * F.transpose();
   if (c_.c01 == 0.0 && c_.c11 == 0.0 && c_.c02 == 0.0) {
-    // No Ī₂ term (Buchaillard's tongue: C10, C20 only): W2 and dW2 vanish identically, so the second
-    // derivatives of Ī₂ are not needed (the same tangent, about half the work).
-    fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
-      const double trFE = FinvT(k, l);
-      const double dI1 = 2.0 * F(k, l);
-      Eigen::Matrix3d ddA = -(2.0 / 3.0) * trFE * dA + (g1 * (2.0 / 3.0) * I1) * FinvT.col(l) * FinvT.row(k) -
-                            (g1 * (2.0 / 3.0) * dI1) * FinvT;
-      ddA(k, l) += 2.0 * g1;
-      return s * (W1 * ddA + (W11 * dA(k, l)) * dA);
-    });
+    // No Ī₂ term (Buchaillard's tongue: C10, C20 only): W2 and dW2 vanish identically and the tangent
+    // s (W11 dA ⊗ dA + W1 ∂²Ī₁/∂F²) is a few outer products of vec F, vec F⁻ᵀ and vec dA, with
+    // ∂²Ī₁/∂F_iJ∂F_kL = J^(−2/3) (2 δ_ik δ_JL − 4/3 (F_iJ F⁻ᵀ_kL + F⁻ᵀ_iJ F_kL) + 4/9 I₁ F⁻ᵀ_iJ F⁻ᵀ_kL
+    // + 2/3 I₁ F⁻ᵀ_iL F⁻ᵀ_kJ): written out, not formed one direction at a time (a third of the work).
+    using Vector9d = Eigen::Matrix<double, 9, 1>;
+    const Eigen::Map<const Vector9d> vF(F.data());
+    const Eigen::Map<const Vector9d> vG(FinvT.data());
+    const Eigen::Map<const Vector9d> vA(dA.data());
+    const double w = s * W1 * g1;
+    Matrix9d& T = out.tangent;
+    // Column c = k + 3L is a combination of the three vectors (the outer products, column by column).
+    for (int c = 0; c < 9; ++c) {
+      T.col(c) = ((s * W11) * vA(c)) * vA + (-4.0 / 3.0 * w * vG(c)) * vF +
+                 ((-4.0 / 3.0 * vF(c) + 4.0 / 9.0 * I1 * vG(c)) * w) * vG;
+      T(c, c) += 2.0 * w;
+    }
+    // The term 2/3 I₁ F⁻ᵀ_iL F⁻ᵀ_kJ: block (J, L) is the outer product of columns L and J of F⁻ᵀ.
+    const double t = 2.0 / 3.0 * w * I1;
+    for (int L = 0; L < 3; ++L) {
+      const Eigen::Vector3d tl = t * FinvT.col(L);
+      for (int J = 0; J < 3; ++J) T.block<3, 3>(3 * J, 3 * L).noalias() += tl * FinvT.col(J).transpose();
+    }
     return;
   }
+  const Eigen::Matrix3d B = F * F.transpose();
   fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
     const double trFE = FinvT(k, l);                              // d(ln J)[E] = F⁻ᵀ : E
     const Eigen::Matrix3d dFinvT = -FinvT.col(l) * FinvT.row(k);  // d(F⁻ᵀ)[E] = −F⁻ᵀ Eᵀ F⁻ᵀ

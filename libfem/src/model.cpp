@@ -14,6 +14,7 @@ namespace glossa::fem {
 
 namespace {
 constexpr int kMaxNodes = 8;
+constexpr int kMaxPairs = kMaxNodes * (kMaxNodes - 1) / 2;  // node pairs a < b of one element
 // Element loops run in parallel only for meshes of at least kParallelElements elements: below that a
 // parallel region costs more than it saves, and far more when the cores are busy (threads spin-wait).
 constexpr int kParallelElements = 128;
@@ -103,6 +104,11 @@ struct FemModel::ElementKinematics {
   std::array<double, kMaxPoints> weight{};  // det(dX/dξ) · parent weight
   Matrix38 grad_mean = Matrix38::Zero();    // (1/V) Σ_q w_q ∇N_a: F̄ = I + Σ u_a grad_meanᵀ
   double volume = 0.0;
+  // The skew vectors of the volume Hessian ∂²v/∂x_a∂x_b (pairs a < b in the order (0,1), (0,2), (1,2),
+  // (0,3), ...) are linear in the displacements: s_ab = hess0.col(ab) + u · hess1.col(ab) (see
+  // add_dilatation_geometric_blocks).
+  Eigen::Matrix<double, 3, kMaxPairs> hess0 = Eigen::Matrix<double, 3, kMaxPairs>::Zero();
+  Eigen::Matrix<double, kMaxNodes, kMaxPairs> hess1 = Eigen::Matrix<double, kMaxNodes, kMaxPairs>::Zero();
 };
 
 struct FemModel::RestStiffness {
@@ -203,6 +209,16 @@ FemModel::FemModel(VolumeMesh mesh, double density) : mesh_(std::move(mesh)), de
       k.volume += k.weight[q];
     }
     for (int q = 0; q < k.nq; ++q) k.grad_mean += (k.weight[q] / k.volume) * k.grad[q];
+    for (int q = 0; q < k.nq; ++q) {
+      int pair = 0;
+      for (int b = 1; b < k.n; ++b) {
+        for (int a = 0; a < b; ++a, ++pair) {
+          const Eigen::Vector3d x = k.weight[q] * k.grad[q].col(b).cross(k.grad[q].col(a));
+          k.hess0.col(pair) += x;
+          k.hess1.col(pair) += k.grad[q].transpose() * x;
+        }
+      }
+    }
   }
   stiffening_.assign(m, 1.0);
   f_ext_ = Eigen::Matrix3Xd::Zero(3, n);
@@ -621,22 +637,26 @@ void add_volumetric_block(const Matrix38& c, int n, double alpha, double beta, M
   }
 }
 
-// Adds p Σ_q w_q (c_a c_bᵀ − c_b c_aᵀ) to the 3×3 blocks (a, b) of K: the geometric part U'(θ) ∂²v of the
-// mean-dilatation stiffness. The sum Σ_q w_q c c̃ᵀ over the points is one 24 × nq by nq × 24 product of
-// the flattened gradients (w_q = w J > 0), far cheaper than per-point outer products of every node pair.
-void add_dilatation_geometric_blocks(const std::array<Matrix38, kMaxPoints>& c,
-                                     const std::array<double, kMaxPoints>& w, int nq, int n, double p,
-                                     Matrix24& K) {
-  Eigen::Matrix<double, 3 * kMaxNodes, kMaxPoints> Z =
-      Eigen::Matrix<double, 3 * kMaxNodes, kMaxPoints>::Zero();
-  for (int q = 0; q < nq; ++q) {
-    Z.col(q).head(3 * n) = std::sqrt(w[q]) * Eigen::Map<const Vector24>(c[q].data()).head(3 * n);
-  }
-  const Matrix24 W = Z.lazyProduct(Z.transpose());
-  for (int b = 0; b < n; ++b) {
-    for (int a = 0; a < n; ++a) {
-      K.block<3, 3>(3 * a, 3 * b) +=
-          p * (W.block<3, 3>(3 * a, 3 * b) - W.block<3, 3>(3 * a, 3 * b).transpose());
+// Adds p ∂²v/∂x∂x = p Σ_q w J (c_a c_bᵀ − c_b c_aᵀ) to the 3×3 blocks (a, b) of K: the geometric part
+// U'(θ) ∂²v of the mean-dilatation stiffness (c the spatial gradients, w the reference weights). Each block
+// is skew, u vᵀ − v uᵀ = [v × u]ₓ, and (M u) × (M v) = cof(M) (u × v) with cof(F⁻ᵀ) = F / J turns
+// w J c_b × c_a into w F (∇N_b × ∇N_a): with F = I + u ∇Nᵀ the skew vector s_ab of a pair is linear in the
+// displacements u (3 × n), s_ab = hess0_ab + u hess1_ab, both summed over the points once at construction.
+// Block (b, a) is −[s_ab]ₓ and the diagonal blocks vanish.
+void add_dilatation_geometric_blocks(const Eigen::Matrix<double, 3, kMaxPairs>& hess0,
+                                     const Eigen::Matrix<double, kMaxNodes, kMaxPairs>& hess1,
+                                     const Matrix38& u, int n, double p, Matrix24& K) {
+  Eigen::Matrix<double, 3, kMaxPairs> s = hess0;
+  s.noalias() += u.lazyProduct(hess1);
+  s *= p;
+  int pair = 0;
+  for (int b = 1; b < n; ++b) {
+    for (int a = 0; a < b; ++a, ++pair) {
+      const Eigen::Vector3d v = s.col(pair);
+      Eigen::Matrix3d skew;
+      skew << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+      K.block<3, 3>(3 * a, 3 * b) += skew;
+      K.block<3, 3>(3 * b, 3 * a) -= skew;
     }
   }
 }
@@ -687,8 +707,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     MaterialResponse resp;
     Eigen::Matrix3d P;
     Matrix9d C;
-    Matrix24 kdev;  // deviatoric tangent, blocks a ≤ b only
-    if (tangent) kdev.setZero();
+    Matrix24 kdevT;  // deviatoric tangent, transposed, blocks (b, a) with b ≥ a only
+    if (tangent) kdevT.setZero();
     double energy = 0.0;
     for (int q = 0; q < k.nq; ++q) {
       const Matrix38& g = k.grad[q];
@@ -733,21 +753,24 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       // Deviatoric (or whole-material) part: f_a += w P ∇_X N_a, K_ab = w Σ_jl ∇N_aj C_(i+3j)(k+3l) ∇N_bl.
       for (int a = 0; a < k.n; ++a) fe.col(a) += wq * P * g.col(a);
       if (tangent) {
-        Eigen::Matrix<double, 9, 3 * kMaxNodes> T;
-        for (int b = 0; b < k.n; ++b) {
-          for (int c = 0; c < 3; ++c) {
-            T.col(3 * b + c) = wq * (C.col(c) * g(0, b) + C.col(c + 3) * g(1, b) + C.col(c + 6) * g(2, b));
-          }
+        // K_(3a+i)(3b+c) = w Σ_jl ∇N_aj C_(i+3j)(c+3l) ∇N_bl, accumulated transposed so that every
+        // operation runs down a contiguous column of 24: U(3b + c, m) = w Σ_l C_m(c+3l) ∇N_bl, i.e.
+        // column m of U is the 3 × n product (row m of C as a 3 × 3 matrix) ∇N; then column 3a + i of
+        // kdevT gains Σ_j ∇N_aj U.col(i + 3j) in the rows of the blocks b ≥ a. Hyperelastic tangents
+        // have major symmetry, so only those blocks are summed and mirrored once per element.
+        const Matrix9d Ct = wq * C.transpose();
+        Eigen::Matrix<double, 3 * kMaxNodes, 9> U;
+        for (int m = 0; m < 9; ++m) {
+          Eigen::Map<Matrix38>(U.col(m).data()).noalias() =
+              Eigen::Map<const Eigen::Matrix3d>(Ct.col(m).data()).lazyProduct(g);
         }
-        // Column-major friendly: K(3a + i, col) = Σ_j ∇N_aj T(i + 3j, col). Hyperelastic tangents have
-        // major symmetry, so only the blocks a ≤ b are summed here and mirrored once per element.
-        for (int col = 0; col < 3 * k.n; ++col) {
-          const Eigen::Vector3d t0 = T.block<3, 1>(0, col);
-          const Eigen::Vector3d t1 = T.block<3, 1>(3, col);
-          const Eigen::Vector3d t2 = T.block<3, 1>(6, col);
-          const int b = col / 3;
-          for (int a = 0; a <= b; ++a)
-            kdev.block<3, 1>(3 * a, col) += g(0, a) * t0 + g(1, a) * t1 + g(2, a) * t2;
+        for (int a = 0; a < k.n; ++a) {
+          const int rows = 3 * (k.n - a);
+          for (int i = 0; i < 3; ++i) {
+            kdevT.col(3 * a + i).segment(3 * a, rows) += g(0, a) * U.col(i).segment(3 * a, rows) +
+                                                         g(1, a) * U.col(i + 3).segment(3 * a, rows) +
+                                                         g(2, a) * U.col(i + 6).segment(3 * a, rows);
+          }
         }
       }
       if (vol_p != 0.0 || vol_k != 0.0) {
@@ -757,11 +780,12 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     }
     if (w.bad_point[e] >= 0) return false;
     if (tangent && any_point) {
+      // kdevT block (b, a) is the transposed block (a, b) of the tangent.
       for (int b = 0; b < k.n; ++b) {
-        ke.block<3, 3>(3 * b, 3 * b) += kdev.block<3, 3>(3 * b, 3 * b);
+        ke.block<3, 3>(3 * b, 3 * b) += kdevT.block<3, 3>(3 * b, 3 * b).transpose();
         for (int a = 0; a < b; ++a) {
-          ke.block<3, 3>(3 * a, 3 * b) += kdev.block<3, 3>(3 * a, 3 * b);
-          ke.block<3, 3>(3 * b, 3 * a) += kdev.block<3, 3>(3 * a, 3 * b).transpose();
+          ke.block<3, 3>(3 * a, 3 * b) += kdevT.block<3, 3>(3 * b, 3 * a).transpose();
+          ke.block<3, 3>(3 * b, 3 * a) += kdevT.block<3, 3>(3 * b, 3 * a);
         }
       }
     }
@@ -783,10 +807,10 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         fe.leftCols(k.n) += p * dv.leftCols(k.n);
         if (tangent) {
           // K = U''/V ∂v ∂vᵀ + U' ∂²v, with ∂²v = Σ_q wJ (c_a c_bᵀ − c_b c_aᵀ).
-          add_dilatation_geometric_blocks(cq, wj, k.nq, k.n, p, ke);
+          add_dilatation_geometric_blocks(k.hess0, k.hess1, ue, k.n, p, ke);
+          // dv is zero beyond the element's nodes, so the fixed-size outer product is exact.
           const Eigen::Map<const Vector24> dvv(dv.data());
-          const int nn = 3 * k.n;
-          ke.topLeftCorner(nn, nn) += (kk / k.volume) * dvv.head(nn) * dvv.head(nn).transpose();
+          ke.noalias() += ((kk / k.volume) * dvv) * dvv.transpose();
         }
       }
     }

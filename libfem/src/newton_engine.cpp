@@ -1,9 +1,11 @@
 #include "newton_engine.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace glossa::fem::detail {
 namespace {
@@ -31,6 +33,12 @@ void NewtonEngine::setup() {
     A_ = pat;
     solver_.analyze(A_);
     analyzed_version_ = model_.pattern_version();
+    diag_pos_.assign(A_.cols(), -1);
+    for (int col = 0; col < A_.cols(); ++col) {
+      for (int q = A_.outerIndexPtr()[col]; q < A_.outerIndexPtr()[col + 1]; ++q) {
+        if (A_.innerIndexPtr()[q] == col) diag_pos_[col] = q;
+      }
+    }
     factored_ = false;
     factor_current_ = false;
     factor_age_ = 0;
@@ -88,7 +96,7 @@ void NewtonEngine::define(ProblemKind kind, double h, double load_scale, const E
   d_ = mask_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(targets.data(), n_) - x0_);
   model_.applied_loads(load_scale, fm_);
   load_ = flat(fm_);
-  dray_ready_ = false;
+  damping_ = Damping::kPending;
   have_matrix_at_d_ = false;
   factor_current_ = false;
 }
@@ -112,6 +120,12 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
   flat(xm_) = x0_ + d_;
   current_velocity(d_, work_v_);
   flat(vm_) = work_v_;
+  const bool dynamic = kind_ != ProblemKind::kStatic;
+  const Eigen::SparseMatrix<double>& M = model_.mass_matrix();
+  if (dynamic && with_matrix && damping_ == Damping::kFromStiffness) {
+    Dray_.coeffs() = model_.rayleigh_alpha() * M.coeffs() + model_.rayleigh_beta() * K_.coeffs();
+    damping_ = Damping::kStored;
+  }
   try {
     model_.elastic_forces(xm_, fm_, with_matrix ? &K_ : nullptr);
   } catch (const InvertedElementError& err) {
@@ -128,10 +142,9 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
     }
     model_.add_field_forces(xm_, vm_, fm_, with_matrix ? &Kf_ : nullptr, with_matrix ? &Df_ : nullptr);
   }
-  const Eigen::SparseMatrix<double>& M = model_.mass_matrix();
-  if (kind_ != ProblemKind::kStatic && with_matrix && !dray_ready_) {
-    Dray_.coeffs() = model_.rayleigh_alpha() * M.coeffs() + model_.rayleigh_beta() * K_.coeffs();
-    dray_ready_ = true;
+  if (dynamic && damping_ == Damping::kPending) {
+    if (!with_matrix) throw std::logic_error("NewtonEngine: the first evaluation of a step needs the matrix");
+    damping_ = Damping::kFromStiffness;
   }
   // R = inertia + damping − force; the step solves R(d) = 0.
   r_plain_ = -(flat(fm_) + load_);
@@ -153,7 +166,17 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
       } else {
         r_plain_.noalias() += M * work_x_;
       }
-      r_plain_.noalias() += Dray_ * work_v_;
+      if (damping_ == Damping::kStored) {
+        r_plain_.noalias() += Dray_ * work_v_;
+      } else {
+        // K_ is still the matrix at the start of the step.
+        r_plain_.noalias() += model_.rayleigh_beta() * (K_ * work_v_);
+        if (lumped_) {
+          r_plain_ += model_.rayleigh_alpha() * mass_diag_.cwiseProduct(work_v_);
+        } else {
+          r_plain_.noalias() += model_.rayleigh_alpha() * (M * work_v_);
+        }
+      }
       break;
     case ProblemKind::kStatic:
       break;
@@ -177,7 +200,22 @@ void NewtonEngine::assemble_matrix() {
   }
   const Eigen::SparseMatrix<double>& M = model_.mass_matrix();
   // One pass over the values for each case (the step matrix has ~2e5 of them for the tongue).
-  if (cm != 0.0 && have_fields_) {
+  if (cm != 0.0 && damping_ == Damping::kFromStiffness) {
+    // K + cm M + cd (αM + βK) with K_ still the start-of-step K: a scaled K_ plus a multiple of M.
+    const double sk = 1.0 + cd * model_.rayleigh_beta();
+    const double sm = cm + cd * model_.rayleigh_alpha();
+    if (have_fields_) {
+      A_.coeffs() = sk * K_.coeffs() + Kf_.coeffs() + cd * Df_.coeffs();
+    } else {
+      A_.coeffs() = sk * K_.coeffs();
+    }
+    if (lumped_) {
+      double* a = A_.valuePtr();
+      for (int i = 0; i < n_; ++i) a[diag_pos_[i]] += sm * mass_diag_(i);
+    } else {
+      A_.coeffs() += sm * M.coeffs();
+    }
+  } else if (cm != 0.0 && have_fields_) {
     A_.coeffs() = K_.coeffs() + cm * M.coeffs() + cd * Dray_.coeffs() + Kf_.coeffs() + cd * Df_.coeffs();
   } else if (cm != 0.0) {
     A_.coeffs() = K_.coeffs() + cm * M.coeffs() + cd * Dray_.coeffs();
@@ -243,6 +281,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
     cg_r_.noalias() -= A_ * x;
   }
   converged = cg_r_.norm() <= tol;
+  int iterations = 0;
   if (!converged) {
     solver_.solve(cg_r_, cg_z_);
     cg_p_ = cg_z_;
@@ -255,7 +294,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
       x += alpha * cg_p_;
       cg_r_ -= alpha * cg_q_;
       ++result.cg_iterations;
-      ++cg_since_factor_;
+      ++iterations;
       if (cg_r_.norm() <= tol) {
         converged = true;
         break;
@@ -267,6 +306,10 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
     }
   }
   result.solve_seconds += seconds_since(t0);
+  // A fresh factor would still leave one iteration on the next matrix (it is of this one): only the
+  // iterations beyond the first are what refactoring could save, so only they count against the budget.
+  // Otherwise a factor that holds every later solve to one iteration would be renewed for nothing.
+  cg_since_factor_ += std::max(iterations - 1, 0);
   if (converged) return true;
   if (!factor(result)) return false;
   const auto t1 = Clock::now();

@@ -106,10 +106,16 @@ class NewtonEngine {
   bool have_fields_ = false;
   bool factored_ = false;
   bool have_matrix_at_d_ = false;
-  bool dray_ready_ = false;
+  // The Rayleigh damping matrix αM + βK of a step uses K at the start of the step. While K_ still holds
+  // that matrix the damping is applied from K_ and M directly (kFromStiffness: a linearised step never
+  // stores Dray_, and its step matrix is one scaled copy of K_); Dray_ is stored only before K_ is
+  // overwritten by a later Newton iteration (kStored).
+  enum class Damping { kPending, kFromStiffness, kStored };
+  Damping damping_ = Damping::kPending;
+  std::vector<int> diag_pos_;    // value index of each diagonal entry of the pattern
   bool factor_current_ = false;  // the factor is of the current A_
   int factor_age_ = 0;           // matrices assembled since the last factorisation
-  int cg_since_factor_ = 0;      // CG iterations preconditioned with the current factor
+  int cg_since_factor_ = 0;      // CG iterations beyond the first of each solve with the current factor
   Eigen::VectorXd cg_r_, cg_z_, cg_p_, cg_q_, guess_;
   bool first_iteration_ = false;  // the Newton iteration from the start-of-step state
   // Value indices of the step matrix in constrained rows/columns (set to 0) and on their diagonal (set

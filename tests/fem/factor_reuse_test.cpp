@@ -34,6 +34,7 @@ struct ReuseRun {
   double max_diff_newton = 0.0;  // [m] of the direct linearised trajectory from full Newton
   int factorizations = 0;
   int cg = 0;
+  int cg_solves = 0;  // steps that ran CG
   int max_cg_per_step = 0;
 };
 
@@ -56,6 +57,7 @@ ReuseRun run(const ImplicitIntegratorOptions& reuse, int steps) {
     EXPECT_TRUE(s.success()) << s.brief_report();
     out.factorizations += s.factorizations;
     out.cg += s.cg_iterations;
+    out.cg_solves += s.cg_iterations > 0 ? 1 : 0;
     out.max_cg_per_step = std::max(out.max_cg_per_step, s.cg_iterations);
     out.max_diff_direct =
         std::max(out.max_diff_direct, (reused->positions() - direct->positions()).cwiseAbs().maxCoeff());
@@ -87,6 +89,38 @@ TEST(FactorReuse, LooseCgToleranceStaysOnTheDirectTrajectory) {
   }
 }
 
+// A linear material has the same step matrix at every step: the first factor is exact for all of them,
+// CG stops after one iteration, and a budget of one iteration must not renew it (the first iteration of a
+// solve is not counted against the budget: a fresh factor could not have saved it).
+TEST(FactorReuse, CgBudgetKeepsAFactorThatNeedsOneIteration) {
+  const VolumeMesh mesh = testing::block_mesh(4, 2, 2, Eigen::Vector3d(0.04, 0.02, 0.02));
+  FemModel model(mesh, 1040.0);
+  model.add_material_layer(std::make_shared<LinearMaterial>(6000.0, 0.45));
+  model.set_gravity(Eigen::Vector3d(0.0, 0.0, -9.81));
+  model.set_rayleigh_damping(40.0, 0.03);
+  model.fix_nodes(testing::nodes_where(mesh, 0, 0.0));
+  ImplicitIntegratorOptions options;
+  options.newton = NewtonMode::kLinearized;
+  options.max_factor_age = 1000;
+  options.cg_tolerance = 1e-8;
+  options.refactor_cg_budget = 1;
+  ImplicitIntegrator integrator(model, options);
+  StepSummary s;
+  int factorizations = 0;
+  int cg = 0;
+  for (int step = 0; step < 30; ++step) {
+    integrator.step(0.01, s);
+    ASSERT_TRUE(s.success()) << s.brief_report();
+    factorizations += s.factorizations;
+    cg += s.cg_iterations;
+    if (step > 0) {
+      EXPECT_LE(s.cg_iterations, 1) << "step " << step;
+    }
+  }
+  EXPECT_EQ(factorizations, 1);
+  EXPECT_GE(cg, 20);  // the later steps did run CG (the motion has not stopped)
+}
+
 TEST(FactorReuse, CgBudgetRenewsTheFactor) {
   ImplicitIntegratorOptions reuse;
   reuse.newton = NewtonMode::kLinearized;
@@ -96,10 +130,10 @@ TEST(FactorReuse, CgBudgetRenewsTheFactor) {
   const ReuseRun r = run(reuse, 60);
   std::printf("[ reuse ] CG budget 5: %d factorisations, %d CG iterations in 60 steps\n", r.factorizations,
               r.cg);
-  // The factor is renewed at the first step matrix after the budget is spent: each factor serves at
-  // most budget + one step's iterations.
+  // The factor is renewed at the first step matrix after the budget is spent: the iterations beyond the
+  // first of each solve add up to at most budget + one step's iterations per factor.
   EXPECT_GE(r.factorizations, 2);
-  EXPECT_LE(r.cg, r.factorizations * (reuse.refactor_cg_budget + r.max_cg_per_step));
+  EXPECT_LE(r.cg - r.cg_solves, r.factorizations * (reuse.refactor_cg_budget + r.max_cg_per_step));
   EXPECT_LT(r.max_diff_direct, 1e-9);
   ImplicitIntegratorOptions bad = reuse;
   bad.refactor_cg_budget = -1;

@@ -96,7 +96,10 @@ std::vector<std::pair<std::string, std::shared_ptr<const Material>>> nonlinear_m
           {"mooney-rivlin", std::make_shared<MooneyRivlinMaterial>(
                                 c, VolumetricLaw{VolumetricLaw::Kind::kQuadratic, 20.0 * 1037.0})},
           {"mooney-rivlin-log", std::make_shared<MooneyRivlinMaterial>(
-                                    c, VolumetricLaw{VolumetricLaw::Kind::kLogarithmic, 20.0 * 1037.0})}};
+                                    c, VolumetricLaw{VolumetricLaw::Kind::kLogarithmic, 20.0 * 1037.0})},
+          // C10 and C20 only: the material's closed-form first-invariant tangent.
+          {"mooney-rivlin-buchaillard",
+           std::make_shared<MooneyRivlinMaterial>(MooneyRivlinMaterial::buchaillard_tongue(20.0))}};
 }
 
 // A deformed state of the mixed-element mesh: stretch, shear and a rotation plus a smooth wobble.

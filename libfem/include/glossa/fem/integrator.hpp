@@ -74,9 +74,12 @@ struct ImplicitIntegratorOptions {
   /// CG iterations before the matrix is refactored instead.
   int max_cg_iterations = 20;
   /// 0 (default): the factor is renewed only by max_factor_age or a failed CG. n > 0: it is also renewed
-  /// at the next step matrix once n CG iterations have been preconditioned with it. Set n to the cost of
-  /// one factorisation in CG iterations (about 12 for the tongue: 8 ms against 0.65 ms) and the CG work
-  /// per factor stays near one factorisation, whatever the motion (rent-or-buy balance).
+  /// at the next step matrix once the CG iterations it preconditioned beyond the first of each solve add
+  /// up to n. Only those can be saved by refactoring: a factor of an earlier matrix leaves at least one
+  /// iteration on the next one however fresh it is, so a factor that holds every solve to one iteration
+  /// is kept. Set n to the cost of one factorisation in CG iterations (about 12 for the tongue: 7 ms
+  /// against 0.5 ms) and the avoidable CG work per factor stays near one factorisation, whatever the
+  /// motion (rent-or-buy balance).
   int refactor_cg_budget = 0;
   /// Linear solver settings.
   SparseCholeskyOptions linear_solver;
