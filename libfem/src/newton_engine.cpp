@@ -17,6 +17,29 @@ double seconds_since(Clock::time_point t0) {
 
 Eigen::Map<Eigen::VectorXd> flat(Eigen::Matrix3Xd& m) { return {m.data(), m.size()}; }
 
+// Below this many non-zeros a parallel region costs more than the product.
+constexpr int kParallelNonZeros = 50000;
+
+// y = A x for the step matrix, which is symmetric and stored with both triangles: y_i is the dot product
+// of column i with x. Unlike the column-major product (which scatters every column into y), the columns
+// split over threads without write conflicts, each y_i is summed in a fixed order whatever the thread
+// count, and no entry of y is stored more than once.
+void symmetric_product(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const int n = static_cast<int>(A.cols());
+  y.resize(n);
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* values = A.valuePtr();
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (A.nonZeros() >= kParallelNonZeros)
+#endif
+  for (int i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[q] * x[inner[q]];
+    y[i] = sum;
+  }
+}
+
 }  // namespace
 
 NewtonEngine::NewtonEngine(FemModel& model, const SparseCholeskyOptions& linear)
@@ -268,8 +291,8 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
   bool converged = false;
   bool started = false;
   if (guess != nullptr) {
-    cg_r_ = b;
-    cg_r_.noalias() -= A_ * *guess;
+    symmetric_product(A_, *guess, cg_q_);
+    cg_r_ = b - cg_q_;
     if (cg_r_.norm() < bnorm) {
       x = *guess;
       started = true;
@@ -277,8 +300,8 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
   }
   if (!started) {
     solver_.solve(b, x);
-    cg_r_ = b;
-    cg_r_.noalias() -= A_ * x;
+    symmetric_product(A_, x, cg_q_);
+    cg_r_ = b - cg_q_;
   }
   converged = cg_r_.norm() <= tol;
   int iterations = 0;
@@ -287,7 +310,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
     cg_p_ = cg_z_;
     double rz = cg_r_.dot(cg_z_);
     for (int it = 0; it < settings.max_cg_iterations; ++it) {
-      cg_q_.noalias() = A_ * cg_p_;
+      symmetric_product(A_, cg_p_, cg_q_);
       const double pq = cg_p_.dot(cg_q_);
       if (!(pq > 0.0)) break;  // not positive definite any more: refactor
       const double alpha = rz / pq;
