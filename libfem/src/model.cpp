@@ -704,9 +704,10 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     Matrix38 dv = Matrix38::Zero();
     std::array<Matrix38, kMaxPoints> cq;
     std::array<double, kMaxPoints> wj{};
-    MaterialResponse resp;
-    Eigen::Matrix3d P;
-    Matrix9d C;
+    MaterialResponse resp;   // sum over the point's layers: the first writes it, later ones add `extra`
+    MaterialResponse extra;  // (no zero fill and no copy for the usual single layer)
+    const Eigen::Matrix3d& P = resp.stress;
+    const Matrix9d& C = resp.tangent;
     Matrix24 kdevT;  // deviatoric tangent, transposed, blocks (b, a) with b ≥ a only
     if (tangent) kdevT.setZero();
     double energy = 0.0;
@@ -723,8 +724,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       }
       if (!any_point) continue;  // det F still checked at every point for the element formulation
       const Eigen::Matrix3d FinvT = F.inverse().transpose();
-      P.setZero();
-      if (tangent) C.setZero();
       const double wq = k.weight[q];
       cq[q] = FinvT * g;  // spatial gradients ∇_x N_a
       wj[q] = wq * J;
@@ -732,6 +731,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       dv += wj[q] * cq[q];
       double vol_p = 0.0;  // U'(J) summed over layers (Gauss-point volumetric part)
       double vol_k = 0.0;  // U''(J)
+      int layers_here = 0;
       for (int s = begin; s < end; ++s) {
         const int l = elem_layer_entries_[2 * s];
         if (only_layer >= 0 && l != only_layer) continue;
@@ -739,16 +739,25 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         if (layer.formulation != ElementFormulation::kPointwise) continue;
         MaterialPoint mp = layer.points[elem_layer_entries_[2 * s + 1]];
         mp.stiffening *= stiffening_[e];
-        layer.material->evaluate(F, mp, tangent, resp);
-        energy += wq * resp.energy;
-        P += resp.stress;
-        if (tangent) C += resp.tangent;
+        if (layers_here++ == 0) {
+          layer.material->evaluate(F, mp, tangent, resp);
+          energy += wq * resp.energy;
+        } else {
+          layer.material->evaluate(F, mp, tangent, extra);
+          energy += wq * extra.energy;
+          resp.stress += extra.stress;
+          if (tangent) resp.tangent += extra.tangent;
+        }
         const VolumetricLaw* law = layer.material->volumetric();
         if (law != nullptr && !(mean && k.split_volume)) {
           energy += wq * mp.stiffening * law->energy(J);
           vol_p += mp.stiffening * law->pressure(J);
           vol_k += mp.stiffening * law->stiffness(J);
         }
+      }
+      if (layers_here == 0) {
+        resp.stress.setZero();
+        if (tangent) resp.tangent.setZero();
       }
       // Deviatoric (or whole-material) part: f_a += w P ∇_X N_a, K_ab = w Σ_jl ∇N_aj C_(i+3j)(k+3l) ∇N_bl.
       for (int a = 0; a < k.n; ++a) fe.col(a) += wq * P * g.col(a);
