@@ -287,7 +287,8 @@ void BM_TongueFactorization(benchmark::State& state) {
 }
 
 // The floor of one preconditioned CG iteration: one forward/backward solve pair with the factor
-// (arg 1: supernodal, as the integrators use; arg 0: simplicial LLᵀ of the same ordering).
+// (arg 1: supernodal; arg 0: simplicial LLᵀ of the same ordering; arg 2: the single-precision copy of
+// the supernodal factor that preconditions CG).
 void BM_TongueCgIterationParts(benchmark::State& state) {
   std::string why;
   auto model = make_tongue(Tissue::kMooneyRivlin, &why);
@@ -298,17 +299,23 @@ void BM_TongueCgIterationParts(benchmark::State& state) {
   const Eigen::SparseMatrix<double> A = step_matrix(model.get());
   SparseCholeskyOptions options;
   options.supernodal = state.range(0) != 0;
+  const bool single = state.range(0) == 2;
   SparseCholesky chol(options);
   chol.analyze(A);
   chol.factorize(A);
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(A.rows());
   Eigen::VectorXd x;
   for (auto _ : state) {
-    chol.solve(b, x);
+    if (single) {
+      chol.solve_preconditioner(b, x);
+    } else {
+      chol.solve(b, x);
+    }
     benchmark::DoNotOptimize(x.data());
   }
   state.counters["nnz_L"] = static_cast<double>(chol.factor_nonzeros());
-  state.SetLabel(options.supernodal ? "supernodal solve pair" : "simplicial solve pair");
+  state.SetLabel(single ? "supernodal single-precision solve pair"
+                        : (options.supernodal ? "supernodal solve pair" : "simplicial solve pair"));
 }
 
 // One product with the step matrix (the other half of a CG iteration).
@@ -361,7 +368,7 @@ BENCHMARK(BM_TongueCorotatedElementLinearizedReuseTolerance)
     ->Iterations(1);
 BENCHMARK(BM_TongueAssembly)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TongueFactorization)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_TongueCgIterationParts)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TongueCgIterationParts)->Arg(1)->Arg(0)->Arg(2)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TongueStepMatrixProduct)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TongueCorotatedElementLinearizedFast)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_TongueMooneyRivlinLinearizedFast)->Unit(benchmark::kMillisecond)->Iterations(1);

@@ -284,7 +284,9 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
   // Conjugate gradients on the current (SPD) step matrix, preconditioned by the factor of an earlier
   // one: the step matrix changes little between steps, so a few back-solves replace a factorisation.
   // Started from `guess` when it leaves a smaller residual than zero does (the motion of the previous
-  // step predicts this one's), else from x = P⁻¹b, the preconditioner's own answer.
+  // step predicts this one's), else from x = P⁻¹b, the preconditioner's own answer. P⁻¹ is applied
+  // with a single-precision copy of the factor: its rounding (~1e-7 of κ) is far below the mismatch of
+  // an old factor and the residuals stay in double, while the back-solves cost half as much.
   const auto t0 = Clock::now();
   const double bnorm = b.norm();
   const double tol = settings.cg_tolerance * bnorm;
@@ -299,14 +301,14 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
     }
   }
   if (!started) {
-    solver_.solve(b, x);
+    solver_.solve_preconditioner(b, x);
     symmetric_product(A_, x, cg_q_);
     cg_r_ = b - cg_q_;
   }
   converged = cg_r_.norm() <= tol;
   int iterations = 0;
   if (!converged) {
-    solver_.solve(cg_r_, cg_z_);
+    solver_.solve_preconditioner(cg_r_, cg_z_);
     cg_p_ = cg_z_;
     double rz = cg_r_.dot(cg_z_);
     for (int it = 0; it < settings.max_cg_iterations; ++it) {
@@ -322,7 +324,7 @@ bool NewtonEngine::solve_system(const NewtonSettings& settings, const Eigen::Vec
         converged = true;
         break;
       }
-      solver_.solve(cg_r_, cg_z_);
+      solver_.solve_preconditioner(cg_r_, cg_z_);
       const double rz_next = cg_r_.dot(cg_z_);
       cg_p_ = cg_z_ + (rz_next / rz) * cg_p_;
       rz = rz_next;

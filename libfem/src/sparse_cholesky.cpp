@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <stdexcept>
+#include <vector>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -76,6 +77,11 @@ struct SparseCholesky::Impl {
   cholmod_dense* Y = nullptr;
   cholmod_dense* E = nullptr;
   bool use_ldlt = false;
+  // Single-precision copy of the supernodal LLᵀ values (solve_preconditioner), made lazily after each
+  // factorisation, and its work vectors (permuted right-hand side, one supernode's off-diagonal rows).
+  std::vector<float> xf;
+  bool xf_current = false;
+  std::vector<float> work, gather;
 
   explicit Impl(bool supernodal) {
     cholmod_start(&llt_common);
@@ -187,6 +193,7 @@ FactorizationStatus SparseCholesky::factorize(const Eigen::SparseMatrix<double>&
   const SerialOpenMpScope serial(!options_.cholmod_openmp);
   cholmod_sparse s = view(A);
   im.use_ldlt = false;
+  im.xf_current = false;
   im.llt_common.status = CHOLMOD_OK;
   cholmod_factorize(&s, im.llt, &im.llt_common);
   if (im.llt_common.status == CHOLMOD_OK && im.llt->minor == im.llt->n) {
@@ -265,6 +272,69 @@ void SparseCholesky::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   }
   x.resize(b.rows());
   std::memcpy(x.data(), im.X->x, sizeof(double) * static_cast<size_t>(b.size()));
+}
+
+void SparseCholesky::solve_preconditioner(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  Impl& im = *impl_;
+  if (status_ != FactorizationStatus::kPositiveDefinite || !im.llt->is_super) {
+    solve(b, x);
+    return;
+  }
+  if (b.rows() != rows_) {
+    throw std::invalid_argument("SparseCholesky::solve_preconditioner: right-hand side has wrong size");
+  }
+  const cholmod_factor* L = im.llt;
+  const double* values = static_cast<const double*>(L->x);
+  if (!im.xf_current) {
+    im.xf.assign(values, values + L->xsize);
+    im.xf_current = true;
+  }
+  // CHOLMOD's supernodal layout: supernode s holds columns super[s] .. super[s+1] − 1 as one dense
+  // column-major block of nsrow rows (its row indices rows[pi[s]] ..; the first nscol are the columns
+  // themselves) starting at values[px[s]]. P A Pᵀ = L Lᵀ with (P b)_k = b[Perm[k]].
+  const int* super = static_cast<const int*>(L->super);
+  const int* pi = static_cast<const int*>(L->pi);
+  const int* px = static_cast<const int*>(L->px);
+  const int* row = static_cast<const int*>(L->s);
+  const int* perm = static_cast<const int*>(L->Perm);
+  const int nsuper = static_cast<int>(L->nsuper);
+  const int n = rows_;
+  im.work.resize(static_cast<size_t>(n));
+  if (im.gather.size() < static_cast<size_t>(n)) im.gather.resize(static_cast<size_t>(n));
+  float* w = im.work.data();
+  for (int k = 0; k < n; ++k) w[k] = static_cast<float>(b[perm[k]]);
+  using Block = Eigen::Map<const Eigen::MatrixXf, 0, Eigen::OuterStride<>>;
+  for (int sn = 0; sn < nsuper; ++sn) {  // L z = P b
+    const int k1 = super[sn];
+    const int nscol = super[sn + 1] - k1;
+    const int nsrow = pi[sn + 1] - pi[sn];
+    const Block block(im.xf.data() + px[sn], nsrow, nscol, Eigen::OuterStride<>(nsrow));
+    Eigen::Map<Eigen::VectorXf> z(w + k1, nscol);
+    block.topRows(nscol).triangularView<Eigen::Lower>().solveInPlace(z);
+    const int off = nsrow - nscol;
+    if (off == 0) continue;
+    Eigen::Map<Eigen::VectorXf> g(im.gather.data(), off);
+    g.noalias() = block.bottomRows(off) * z;
+    const int* rows = row + pi[sn] + nscol;
+    for (int r = 0; r < off; ++r) w[rows[r]] -= g[r];
+  }
+  for (int sn = nsuper - 1; sn >= 0; --sn) {  // Lᵀ y = z
+    const int k1 = super[sn];
+    const int nscol = super[sn + 1] - k1;
+    const int nsrow = pi[sn + 1] - pi[sn];
+    const Block block(im.xf.data() + px[sn], nsrow, nscol, Eigen::OuterStride<>(nsrow));
+    Eigen::Map<Eigen::VectorXf> z(w + k1, nscol);
+    const int off = nsrow - nscol;
+    if (off > 0) {
+      Eigen::Map<Eigen::VectorXf> g(im.gather.data(), off);
+      const int* rows = row + pi[sn] + nscol;
+      for (int r = 0; r < off; ++r) g[r] = w[rows[r]];
+      z.noalias() -= block.bottomRows(off).transpose() * g;
+    }
+    block.topRows(nscol).triangularView<Eigen::Lower>().transpose().solveInPlace(z);
+  }
+  x.resize(n);
+  for (int k = 0; k < n; ++k) x[perm[k]] = static_cast<double>(w[k]);
 }
 
 }  // namespace glossa::fem

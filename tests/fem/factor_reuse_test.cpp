@@ -89,9 +89,10 @@ TEST(FactorReuse, LooseCgToleranceStaysOnTheDirectTrajectory) {
   }
 }
 
-// A linear material has the same step matrix at every step: the first factor is exact for all of them,
-// CG stops after one iteration, and a budget of one iteration must not renew it (the first iteration of a
-// solve is not counted against the budget: a fresh factor could not have saved it).
+// A linear material has the same step matrix at every step: the first factor is exact for all of them
+// (up to the single-precision copy that preconditions CG, far below the tolerance of 1e-3), CG stops
+// after one iteration, and a budget of one iteration must not renew it (the first iteration of a solve
+// is not counted against the budget: a fresh factor could not have saved it).
 TEST(FactorReuse, CgBudgetKeepsAFactorThatNeedsOneIteration) {
   const VolumeMesh mesh = testing::block_mesh(4, 2, 2, Eigen::Vector3d(0.04, 0.02, 0.02));
   FemModel model(mesh, 1040.0);
@@ -102,7 +103,7 @@ TEST(FactorReuse, CgBudgetKeepsAFactorThatNeedsOneIteration) {
   ImplicitIntegratorOptions options;
   options.newton = NewtonMode::kLinearized;
   options.max_factor_age = 1000;
-  options.cg_tolerance = 1e-8;
+  options.cg_tolerance = 1e-3;
   options.refactor_cg_budget = 1;
   ImplicitIntegrator integrator(model, options);
   StepSummary s;

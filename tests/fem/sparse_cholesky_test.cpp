@@ -92,6 +92,43 @@ TEST(SparseCholesky, SerialisedCholmodThreadsGiveTheSameSolution) {
 #endif
 }
 
+// The single-precision preconditioner solve is the double solve to float rounding (relative error of
+// order 1e-7 times the condition number), on a 3D grid with many supernodes of different shapes; it is
+// recomputed after a refactorisation; simplicial and LDLᵀ factors fall back to the exact solve.
+TEST(SparseCholesky, SinglePrecisionPreconditionerSolveMatchesTheDoubleSolve) {
+  Eigen::SparseMatrix<double> A = grid_laplacian(12);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 2.0);
+  SparseCholesky chol;
+  chol.analyze(A);
+  Eigen::VectorXd x, xf;
+  for (double scale : {1.0, 3.0}) {  // same pattern, new values: the float copy must follow
+    const Eigen::SparseMatrix<double> As = scale * A;
+    ASSERT_EQ(chol.factorize(As), FactorizationStatus::kPositiveDefinite);
+    chol.solve(b, x);
+    chol.solve_preconditioner(b, xf);
+    EXPECT_LT((xf - x).norm(), 1e-5 * x.norm()) << "scale " << scale;
+    EXPECT_GT((xf - x).norm(), 0.0);  // it did run in single precision
+    EXPECT_LT((As * xf - b).norm(), 1e-5 * b.norm());
+  }
+  SparseCholeskyOptions simplicial;
+  simplicial.supernodal = false;
+  SparseCholesky plain(simplicial);
+  plain.analyze(A);
+  ASSERT_EQ(plain.factorize(A), FactorizationStatus::kPositiveDefinite);
+  plain.solve(b, x);
+  plain.solve_preconditioner(b, xf);
+  EXPECT_EQ((xf - x).norm(), 0.0);
+  const Eigen::SparseMatrix<double> indefinite = shifted_laplacian(20, -1.0 + 1e-3);
+  SparseCholesky ldlt;
+  ldlt.analyze(indefinite);
+  ASSERT_EQ(ldlt.factorize(indefinite), FactorizationStatus::kIndefinite);
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(20);
+  ldlt.solve(ones, x);
+  ldlt.solve_preconditioner(ones, xf);
+  EXPECT_EQ((xf - x).norm(), 0.0);
+  EXPECT_THROW(ldlt.solve_preconditioner(Eigen::VectorXd::Ones(3), xf), std::invalid_argument);
+}
+
 TEST(SparseCholesky, IndefiniteFallsBackToLdlt) {
   // Eigenvalues of the Laplacian lie in (0, 4): a shift of −1 makes it indefinite but nonsingular.
   const Eigen::SparseMatrix<double> A = shifted_laplacian(20, -1.0 + 1e-3);

@@ -65,6 +65,13 @@ class SparseCholesky {
   /// Solves A x = b for one right-hand side; same rules as solve().
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x);
 
+  /// x ≈ A⁻¹ b with a single-precision copy of the supernodal LLᵀ factor (made at the first call after
+  /// each factorisation): for preconditioning, where a relative error of about 1e-7 κ is harmless and
+  /// the triangular solves, bound by the memory traffic of the factor, run about twice as fast. Falls
+  /// back to solve() for simplicial or LDLᵀ factors. Same errors as solve(); no allocation once the
+  /// copy exists.
+  void solve_preconditioner(const Eigen::VectorXd& b, Eigen::VectorXd& x);
+
   /// Status of the last factorize().
   FactorizationStatus status() const { return status_; }
   /// Whether analyze() has been called.
