@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <exception>
 #include <limits>
 #include <sstream>
@@ -116,12 +117,10 @@ struct FemModel::RestStiffness {
 };
 
 struct FemModel::Workspace {
-  std::vector<Matrix38> fe;
-  std::vector<Matrix24> ke;
   std::vector<double> energy;
-  std::vector<char> active;  // the element contributed in the last assembly
-  // Node → (element, local node) pairs, CSR: node i's entries node_elem_begin[i] .. [i+1).
-  std::vector<int> node_elem_begin, node_elem_entries;
+  // Elements grouped by colour (no shared nodes within a colour), CSR: colour c holds
+  // colour_elements[colour_begin[c]] .. [colour_begin[c + 1]).
+  std::vector<int> colour_begin, colour_elements;
   std::vector<int> bad_point;
   std::vector<double> bad_det;
   std::vector<std::exception_ptr> errors;
@@ -596,24 +595,47 @@ void FemModel::rebuild_pattern() {
       }
     }
   }
-  w.fe.assign(m, Matrix38::Zero());
-  w.ke.assign(m, Matrix24::Zero());
-  w.active.assign(m, 0);
-  w.node_elem_begin.assign(n + 1, 0);
-  for (int e = 0; e < m; ++e) {
-    for (int a = 0; a < kin_[e].n; ++a) ++w.node_elem_begin[kin_[e].nodes[a] + 1];
-  }
-  for (int i = 0; i < n; ++i) w.node_elem_begin[i + 1] += w.node_elem_begin[i];
-  w.node_elem_entries.assign(2 * w.node_elem_begin[n], 0);
+  // Element colours: no two elements of one colour share a node (greedy, in element order), so the
+  // elements of a colour scatter into K and f in parallel without conflicts, and every entry receives
+  // its contributions colour by colour, in the same order whatever the number of threads.
   {
-    std::vector<int> fill(w.node_elem_begin.begin(), w.node_elem_begin.end() - 1);
+    // Elements around each node (CSR), then for each element the first colour none of its
+    // already-coloured neighbours has (forbidden[c] == e marks the colours seen for element e).
+    std::vector<int> begin(n + 1, 0);
+    for (int e = 0; e < m; ++e) {
+      for (int a = 0; a < kin_[e].n; ++a) ++begin[kin_[e].nodes[a] + 1];
+    }
+    for (int i = 0; i < n; ++i) begin[i + 1] += begin[i];
+    std::vector<int> around(begin[n]);
+    std::vector<int> fill(begin.begin(), begin.end() - 1);
+    for (int e = 0; e < m; ++e) {
+      for (int a = 0; a < kin_[e].n; ++a) around[fill[kin_[e].nodes[a]]++] = e;
+    }
+    std::vector<int> colour(m, -1);
+    std::vector<int> forbidden;
+    int colours = 0;
     for (int e = 0; e < m; ++e) {
       for (int a = 0; a < kin_[e].n; ++a) {
-        const int slot = fill[kin_[e].nodes[a]]++;
-        w.node_elem_entries[2 * slot] = e;
-        w.node_elem_entries[2 * slot + 1] = a;
+        const int node = kin_[e].nodes[a];
+        for (int s = begin[node]; s < begin[node + 1]; ++s) {
+          const int c = colour[around[s]];
+          if (c >= 0) forbidden[c] = e;
+        }
       }
+      int c = 0;
+      while (c < colours && forbidden[c] == e) ++c;
+      if (c == colours) {
+        ++colours;
+        forbidden.push_back(-1);
+      }
+      colour[e] = c;
     }
+    w.colour_begin.assign(colours + 1, 0);
+    for (int e = 0; e < m; ++e) ++w.colour_begin[colour[e] + 1];
+    for (int c = 0; c < colours; ++c) w.colour_begin[c + 1] += w.colour_begin[c];
+    w.colour_elements.assign(m, 0);
+    std::vector<int> next(w.colour_begin.begin(), w.colour_begin.end() - 1);
+    for (int e = 0; e < m; ++e) w.colour_elements[next[colour[e]]++] = e;
   }
   w.energy.assign(m, 0.0);
   w.bad_point.assign(m, -1);
@@ -882,57 +904,49 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     return true;
   };
 
-  // Two phases in one parallel region: every element computes and stores its fe, ke; then every node
-  // gathers the columns it owns (its three columns of K, its force) from the elements around it. No
-  // two threads write the same entry, and each entry is summed in a fixed order (the elements of a
-  // node in index order) whatever the number of threads. Two barriers per assembly.
+  // One parallel loop per element colour: an element computes fe, ke into thread-local storage (hot in
+  // cache) and adds them into f and K itself; elements of one colour share no node, so no two threads
+  // write the same entry, and each entry is summed colour by colour in a fixed order whatever the number
+  // of threads. One barrier per colour.
   const int n = node_count();
-  f.resize(3, n);
+  f.setZero(3, n);
   double* values = tangent ? K->valuePtr() : nullptr;
+  if (tangent) std::fill(values, values + K->nonZeros(), 0.0);
+  const int colours = static_cast<int>(w.colour_begin.size()) - 1;
 #ifdef _OPENMP
 #pragma omp parallel if (m >= kParallelElements)
 #endif
   {
+    Matrix38 fe;
+    Matrix24 ke;
+    for (int c = 0; c < colours; ++c) {
 #ifdef _OPENMP
 #pragma omp for schedule(static)
 #endif
-    for (int e = 0; e < m; ++e) {
-      try {
-        w.energy[e] = 0.0;
-        w.active[e] = element(e, w.fe[e], w.ke[e], w.energy[e]) ? 1 : 0;
-      } catch (...) {
-        // Exceptions cannot leave an OpenMP region: keep the first per element, rethrow after the loop.
-        w.active[e] = 0;
-        w.errors[e] = std::current_exception();
-      }
-    }
-#ifdef _OPENMP
-#pragma omp for schedule(static)
-#endif
-    for (int node = 0; node < n; ++node) {
-      Eigen::Vector3d fn = Eigen::Vector3d::Zero();
-      if (tangent) {
-        for (int c = 0; c < 3; ++c) {
-          const int col = 3 * node + c;
-          std::fill(values + K->outerIndexPtr()[col], values + K->outerIndexPtr()[col + 1], 0.0);
+      for (int i = w.colour_begin[c]; i < w.colour_begin[c + 1]; ++i) {
+        const int e = w.colour_elements[i];
+        bool active = false;
+        try {
+          w.energy[e] = 0.0;
+          active = element(e, fe, ke, w.energy[e]);
+        } catch (...) {
+          // Exceptions cannot leave an OpenMP region: keep the first per element, rethrow after the loop.
+          w.errors[e] = std::current_exception();
         }
-      }
-      for (int s = w.node_elem_begin[node]; s < w.node_elem_begin[node + 1]; ++s) {
-        const int e = w.node_elem_entries[2 * s];
-        if (!w.active[e]) continue;
-        const int b = w.node_elem_entries[2 * s + 1];
-        fn -= w.fe[e].col(b);
-        if (!tangent) continue;
+        if (!active) continue;
         const ElementKinematics& k = kin_[e];
-        const Matrix24& ke = w.ke[e];
-        for (int a = 0; a < k.n; ++a) {
-          for (int c = 0; c < 3; ++c) {
-            double* dst = values + w.offsets[e][(a * k.n + b) * 3 + c];
-            for (int r = 0; r < 3; ++r) dst[r] += ke(3 * a + r, 3 * b + c);
+        for (int a = 0; a < k.n; ++a) f.col(k.nodes[a]) -= fe.col(a);
+        if (!tangent) continue;
+        const auto& offsets = w.offsets[e];
+        for (int b = 0; b < k.n; ++b) {
+          for (int a = 0; a < k.n; ++a) {
+            for (int cc = 0; cc < 3; ++cc) {
+              double* dst = values + offsets[(a * k.n + b) * 3 + cc];
+              for (int r = 0; r < 3; ++r) dst[r] += ke(3 * a + r, 3 * b + cc);
+            }
           }
         }
       }
-      f.col(node) = fn;
     }
   }
 
