@@ -891,12 +891,15 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       energy += 0.5 * up.dot(g);
       for (int a = 0; a < k.n; ++a) fe.col(a) += R * g.segment<3>(3 * a);
       if (tangent) {
-        Matrix24 t;  // K₀ blockdiag(Rᵀ)
-        for (int b = 0; b < k.n; ++b) t.middleCols<3>(3 * b) = K0->middleCols<3>(3 * b).lazyProduct(Rt);
+        // K_ab = R K₀_ab Rᵀ; K₀ is symmetric, so the blocks a < b are mirrored (half the products, and
+        // the element matrix is exactly symmetric).
         const Eigen::Matrix3d sR = scale * R;
-        for (int a = 0; a < k.n; ++a) {
-          ke.middleRows<3>(3 * a).leftCols(3 * k.n) +=
-              sR.lazyProduct(t.middleRows<3>(3 * a).leftCols(3 * k.n));
+        for (int b = 0; b < k.n; ++b) {
+          for (int a = 0; a <= b; ++a) {
+            const Eigen::Matrix3d block = sR.lazyProduct(K0->block<3, 3>(3 * a, 3 * b)).lazyProduct(Rt);
+            ke.block<3, 3>(3 * a, 3 * b) += block;
+            if (a != b) ke.block<3, 3>(3 * b, 3 * a) += block.transpose();
+          }
         }
       }
     }
