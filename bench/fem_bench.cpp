@@ -137,7 +137,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
                                                     ? &direct_trajectory(tissue, NewtonMode::kFullNewton)
                                                     : nullptr;
   double max_diff = 0.0, max_newton_diff = 0.0;
-  double wall = 0.0, assembly = 0.0, factor = 0.0, solve = 0.0;
+  double wall = 0.0, assembly = 0.0, factor = 0.0, solve = 0.0, first_step = 0.0;
   long iterations = 0, steps = 0, failures = 0, factorizations = 0, cg = 0;
   double sag = 0.0, min_det = 1.0;
   for (auto _ : state) {
@@ -145,6 +145,7 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
     const auto t0 = std::chrono::steady_clock::now();
     for (int s = 0; s < kSteps; ++s) {
       integrator.step(kStep, summary);
+      if (s == 0) first_step += summary.total_seconds;
       failures += summary.accepted ? 0 : 1;
       iterations += summary.iterations;
       factorizations += summary.factorizations;
@@ -170,6 +171,13 @@ void simulate(benchmark::State& state, Tissue tissue, NewtonMode mode, int facto
   }
   state.counters["realtime_factor"] = static_cast<double>(state.iterations()) * kSteps * kStep / wall;
   state.counters["ms_per_step"] = 1e3 * wall / static_cast<double>(steps);
+  // The first step of a run also makes the symbolic analysis (orderings tried, supernodes), once per
+  // integrator: its time, and the per-step time of the other steps (the steady rate).
+  state.counters["first_step_ms"] = 1e3 * first_step / static_cast<double>(state.iterations());
+  const double later =
+      (wall - first_step) / static_cast<double>(steps - static_cast<long>(state.iterations()));
+  state.counters["ms_per_later_step"] = 1e3 * later;
+  state.counters["realtime_factor_steady"] = kStep / later;
   state.counters["newton_iterations_per_step"] = static_cast<double>(iterations) / static_cast<double>(steps);
   state.counters["assembly_ms_per_step"] = 1e3 * assembly / static_cast<double>(steps);
   state.counters["factorization_ms_per_step"] = 1e3 * factor / static_cast<double>(steps);

@@ -912,14 +912,27 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
   // write the same entry, and each entry is summed colour by colour in a fixed order whatever the number
   // of threads. One barrier per colour.
   const int n = node_count();
-  f.setZero(3, n);
+  f.resize(3, n);
   double* values = tangent ? K->valuePtr() : nullptr;
-  if (tangent) std::fill(values, values + K->nonZeros(), 0.0);
+  const int nnz = tangent ? static_cast<int>(K->nonZeros()) : 0;
   const int colours = static_cast<int>(w.colour_begin.size()) - 1;
 #ifdef _OPENMP
 #pragma omp parallel if (m >= kParallelElements)
 #endif
   {
+    // Zero f and K first (split over the threads; the loop's barrier ends it before any scatter).
+#ifdef _OPENMP
+#pragma omp for schedule(static)
+#endif
+    for (int chunk = 0; chunk < 64; ++chunk) {
+      const int f0 = static_cast<int>(static_cast<long>(n) * chunk / 64);
+      const int f1 = static_cast<int>(static_cast<long>(n) * (chunk + 1) / 64);
+      f.middleCols(f0, f1 - f0).setZero();
+      if (tangent) {
+        std::fill(values + static_cast<long>(nnz) * chunk / 64,
+                  values + static_cast<long>(nnz) * (chunk + 1) / 64, 0.0);
+      }
+    }
     Matrix38 fe;
     Matrix24 ke;
     for (int c = 0; c < colours; ++c) {

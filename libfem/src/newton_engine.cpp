@@ -40,6 +40,27 @@ void symmetric_product(const Eigen::SparseMatrix<double>& A, const Eigen::Vector
   }
 }
 
+// y = B x for any matrix with the model's structurally symmetric pattern, by rows: the entry (i, k) of
+// row i is read at mirror[q] for the entry (k, i) at q of column i, so each y_i is again one thread's
+// dot product (parallel, fixed order) without assuming B symmetric.
+void pattern_product(const Eigen::SparseMatrix<double>& B, const std::vector<int>& mirror,
+                     const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const int n = static_cast<int>(B.cols());
+  y.resize(n);
+  const int* outer = B.outerIndexPtr();
+  const int* inner = B.innerIndexPtr();
+  const double* values = B.valuePtr();
+  const int* m = mirror.data();
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (B.nonZeros() >= kParallelNonZeros)
+#endif
+  for (int i = 0; i < n; ++i) {
+    double sum = 0.0;
+    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[m[q]] * x[inner[q]];
+    y[i] = sum;
+  }
+}
+
 }  // namespace
 
 NewtonEngine::NewtonEngine(FemModel& model, const SparseCholeskyOptions& linear)
@@ -57,9 +78,18 @@ void NewtonEngine::setup() {
     solver_.analyze(A_);
     analyzed_version_ = model_.pattern_version();
     diag_pos_.assign(A_.cols(), -1);
+    mirror_.assign(A_.nonZeros(), -1);
+    const int* outer = A_.outerIndexPtr();
+    const int* inner = A_.innerIndexPtr();
     for (int col = 0; col < A_.cols(); ++col) {
-      for (int q = A_.outerIndexPtr()[col]; q < A_.outerIndexPtr()[col + 1]; ++q) {
-        if (A_.innerIndexPtr()[q] == col) diag_pos_[col] = q;
+      for (int q = outer[col]; q < outer[col + 1]; ++q) {
+        const int row = inner[q];
+        if (row == col) diag_pos_[col] = q;
+        const int* it = std::lower_bound(inner + outer[row], inner + outer[row + 1], col);
+        if (it == inner + outer[row + 1] || *it != col) {
+          throw std::logic_error("NewtonEngine: the model's sparsity pattern is not symmetric");
+        }
+        mirror_[q] = static_cast<int>(it - inner);
       }
     }
     factored_ = false;
@@ -190,10 +220,12 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
         r_plain_.noalias() += M * work_x_;
       }
       if (damping_ == Damping::kStored) {
-        r_plain_.noalias() += Dray_ * work_v_;
+        pattern_product(Dray_, mirror_, work_v_, work_d_);
+        r_plain_ += work_d_;
       } else {
         // K_ is still the matrix at the start of the step.
-        r_plain_.noalias() += model_.rayleigh_beta() * (K_ * work_v_);
+        pattern_product(K_, mirror_, work_v_, work_d_);
+        r_plain_ += model_.rayleigh_beta() * work_d_;
         if (lumped_) {
           r_plain_ += model_.rayleigh_alpha() * mass_diag_.cwiseProduct(work_v_);
         } else {
@@ -230,7 +262,13 @@ void NewtonEngine::assemble_matrix() {
     if (have_fields_) {
       A_.coeffs() = sk * K_.coeffs() + Kf_.coeffs() + cd * Df_.coeffs();
     } else {
-      A_.coeffs() = sk * K_.coeffs();
+      double* a = A_.valuePtr();
+      const double* k = K_.valuePtr();
+      const int nnz = static_cast<int>(A_.nonZeros());
+#ifdef _OPENMP
+#pragma omp parallel for schedule(static) if (nnz >= kParallelNonZeros)
+#endif
+      for (int q = 0; q < nnz; ++q) a[q] = sk * k[q];
     }
     if (lumped_) {
       double* a = A_.valuePtr();
