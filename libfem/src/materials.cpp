@@ -204,7 +204,7 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
     // No Ī₂ term (Buchaillard's tongue: C10, C20 only): W2 and dW2 vanish identically and the tangent
     // s (W11 dA ⊗ dA + W1 ∂²Ī₁/∂F²) is a few outer products of vec F, vec F⁻ᵀ and vec dA, with
     // ∂²Ī₁/∂F_iJ∂F_kL = J^(−2/3) (2 δ_ik δ_JL − 4/3 (F_iJ F⁻ᵀ_kL + F⁻ᵀ_iJ F_kL) + 4/9 I₁ F⁻ᵀ_iJ F⁻ᵀ_kL
-    // + 2/3 I₁ F⁻ᵀ_iL F⁻ᵀ_kJ): written out, not formed one direction at a time (a third of the work).
+    // + 2/3 I₁ F⁻ᵀ_iL F⁻ᵀ_kJ): written out column by column instead of one direction E_kL at a time.
     using Vector9d = Eigen::Matrix<double, 9, 1>;
     const Eigen::Map<const Vector9d> vF(F.data());
     const Eigen::Map<const Vector9d> vG(FinvT.data());

@@ -3,7 +3,6 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <exception>
 #include <limits>
 #include <sstream>
@@ -724,8 +723,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     // Mean-dilatation accumulators: current volume v, ∂v/∂x (3 × n), Σ wJ c cᵀ handled via blocks.
     double v_cur = 0.0;
     Matrix38 dv = Matrix38::Zero();
-    std::array<Matrix38, kMaxPoints> cq;
-    std::array<double, kMaxPoints> wj{};
     MaterialResponse resp;   // sum over the point's layers: the first writes it, later ones add `extra`
     MaterialResponse extra;  // (no zero fill and no copy for the usual single layer)
     const Eigen::Matrix3d& P = resp.stress;
@@ -747,10 +744,10 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       if (!any_point) continue;  // det F still checked at every point for the element formulation
       const Eigen::Matrix3d FinvT = F.inverse().transpose();
       const double wq = k.weight[q];
-      cq[q] = FinvT * g;  // spatial gradients ∇_x N_a
-      wj[q] = wq * J;
-      v_cur += wj[q];
-      dv += wj[q] * cq[q];
+      const Matrix38 c = FinvT * g;  // spatial gradients ∇_x N_a
+      const double wJ = wq * J;
+      v_cur += wJ;
+      dv += wJ * c;
       double vol_p = 0.0;  // U'(J) summed over layers (Gauss-point volumetric part)
       double vol_k = 0.0;  // U''(J)
       int layers_here = 0;
@@ -805,8 +802,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         }
       }
       if (vol_p != 0.0 || vol_k != 0.0) {
-        for (int a = 0; a < k.n; ++a) fe.col(a) += wj[q] * vol_p * cq[q].col(a);
-        if (tangent) add_volumetric_block(cq[q], k.n, wj[q] * (vol_k * J + vol_p), wj[q] * vol_p, ke);
+        for (int a = 0; a < k.n; ++a) fe.col(a) += wJ * vol_p * c.col(a);
+        if (tangent) add_volumetric_block(c, k.n, wJ * (vol_k * J + vol_p), wJ * vol_p, ke);
       }
     }
     if (w.bad_point[e] >= 0) return false;

@@ -20,45 +20,40 @@ Eigen::Map<Eigen::VectorXd> flat(Eigen::Matrix3Xd& m) { return {m.data(), m.size
 // Below this many non-zeros a parallel region costs more than the product.
 constexpr int kParallelNonZeros = 50000;
 
-// y = A x for the step matrix, which is symmetric and stored with both triangles: y_i is the dot product
-// of column i with x. Unlike the column-major product (which scatters every column into y), the columns
-// split over threads without write conflicts, each y_i is summed in a fixed order whatever the thread
-// count, and no entry of y is stored more than once.
-void symmetric_product(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
-  const int n = static_cast<int>(A.cols());
-  y.resize(n);
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  const double* values = A.valuePtr();
-#ifdef _OPENMP
-#pragma omp parallel for schedule(static) if (A.nonZeros() >= kParallelNonZeros)
-#endif
-  for (int i = 0; i < n; ++i) {
-    double sum = 0.0;
-    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[q] * x[inner[q]];
-    y[i] = sum;
-  }
-}
-
-// y = B x for any matrix with the model's structurally symmetric pattern, by rows: the entry (i, k) of
-// row i is read at mirror[q] for the entry (k, i) at q of column i, so each y_i is again one thread's
-// dot product (parallel, fixed order) without assuming B symmetric.
-void pattern_product(const Eigen::SparseMatrix<double>& B, const std::vector<int>& mirror,
-                     const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+// y = B x row by row for a matrix with the model's structurally symmetric pattern: y_i sums the entries
+// of column i, entry q standing for row entry (i, inner[q]) read at value(q). Unlike the column-major
+// product (which scatters every column into y), the rows split over threads without write conflicts and
+// each y_i is summed in a fixed order whatever the thread count.
+template <class Value>
+void product_by_rows(const Eigen::SparseMatrix<double>& B, const Eigen::VectorXd& x, Eigen::VectorXd& y,
+                     Value value) {
   const int n = static_cast<int>(B.cols());
   y.resize(n);
   const int* outer = B.outerIndexPtr();
   const int* inner = B.innerIndexPtr();
-  const double* values = B.valuePtr();
-  const int* m = mirror.data();
 #ifdef _OPENMP
 #pragma omp parallel for schedule(static) if (B.nonZeros() >= kParallelNonZeros)
 #endif
   for (int i = 0; i < n; ++i) {
     double sum = 0.0;
-    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += values[m[q]] * x[inner[q]];
+    for (int q = outer[i]; q < outer[i + 1]; ++q) sum += value(q) * x[inner[q]];
     y[i] = sum;
   }
+}
+
+// The step matrix is symmetric: row i is column i.
+void symmetric_product(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const double* values = A.valuePtr();
+  product_by_rows(A, x, y, [values](int q) { return values[q]; });
+}
+
+// Any matrix of the pattern (the damping terms need not be symmetric): entry (i, k) of row i is read at
+// mirror[q], the position of its transpose (k, i) at q in column i.
+void pattern_product(const Eigen::SparseMatrix<double>& B, const std::vector<int>& mirror,
+                     const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+  const double* values = B.valuePtr();
+  const int* m = mirror.data();
+  product_by_rows(B, x, y, [values, m](int q) { return values[m[q]]; });
 }
 
 }  // namespace

@@ -94,7 +94,7 @@ TEST(SparseCholesky, SerialisedCholmodThreadsGiveTheSameSolution) {
 
 // The single-precision preconditioner solve is the double solve to float rounding (relative error of
 // order 1e-7 times the condition number), on a 3D grid with many supernodes of different shapes; it is
-// recomputed after a refactorisation; simplicial and LDLᵀ factors fall back to the exact solve.
+// recomputed after a refactorisation; a simplicial factor falls back to the exact solve.
 TEST(SparseCholesky, SinglePrecisionPreconditionerSolveMatchesTheDoubleSolve) {
   Eigen::SparseMatrix<double> A = grid_laplacian(12);
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.rows(), -1.0, 2.0);
@@ -117,16 +117,7 @@ TEST(SparseCholesky, SinglePrecisionPreconditionerSolveMatchesTheDoubleSolve) {
   ASSERT_EQ(plain.factorize(A), FactorizationStatus::kPositiveDefinite);
   plain.solve(b, x);
   plain.solve_preconditioner(b, xf);
-  EXPECT_EQ((xf - x).norm(), 0.0);
-  const Eigen::SparseMatrix<double> indefinite = shifted_laplacian(20, -1.0 + 1e-3);
-  SparseCholesky ldlt;
-  ldlt.analyze(indefinite);
-  ASSERT_EQ(ldlt.factorize(indefinite), FactorizationStatus::kIndefinite);
-  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(20);
-  ldlt.solve(ones, x);
-  ldlt.solve_preconditioner(ones, xf);
-  EXPECT_EQ((xf - x).norm(), 0.0);
-  EXPECT_THROW(ldlt.solve_preconditioner(Eigen::VectorXd::Ones(3), xf), std::invalid_argument);
+  EXPECT_EQ((xf - x).norm(), 0.0);  // the LDLᵀ fallback is checked in IndefiniteFallsBackToLdlt
 }
 
 TEST(SparseCholesky, IndefiniteFallsBackToLdlt) {
@@ -139,6 +130,10 @@ TEST(SparseCholesky, IndefiniteFallsBackToLdlt) {
   Eigen::VectorXd x;
   chol.solve(b, x);
   EXPECT_LT((A * x - b).norm(), 1e-9 * b.norm());
+  Eigen::VectorXd xf;  // the preconditioner solve falls back to the exact LDLᵀ solve
+  chol.solve_preconditioner(b, xf);
+  EXPECT_EQ((xf - x).norm(), 0.0);
+  EXPECT_THROW(chol.solve_preconditioner(Eigen::VectorXd::Ones(3), xf), std::invalid_argument);
   SparseCholeskyOptions strict;
   strict.allow_indefinite = false;
   SparseCholesky no_fallback(strict);
