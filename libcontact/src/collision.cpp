@@ -101,9 +101,12 @@ inline bool nodes_disjoint(const MeshBvh::Node& x, const MeshBvh::Node& y, bool 
 // An edge-edge axis a_i x b_j has length sqrt(1 - R_ij^2) <= 1, so its unnormalised gap is at most the
 // gap along the unit axis, hence also a lower bound. kAxisSlack only enlarges the projected radii.
 // Written out in scalars: it is the inner loop of FrontCollider, and Eigen's fixed-size expressions
-// compiled to about twice the instructions.
+// compiled to about twice the instructions. When the gap is > 0, `axis` receives its axis (a face axis,
+// or the unnormalised a_i x b_j), pointing from x to y: every point of box y lies at least the gap
+// further along it than every point of box x.
 double box_gap(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, const Eigen::Vector3d& a,
-               const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre, const Eigen::Vector3d& b) {
+               const Eigen::Matrix3d& y_axis, const Eigen::Vector3d& y_centre, const Eigen::Vector3d& b,
+               Eigen::Vector3d& axis) {
   const double* X = x_axis.data();  // column-major: axis i is X[3i .. 3i+2]
   const double* Y = y_axis.data();
   const double d0 = y_centre[0] - x_centre[0], d1 = y_centre[1] - x_centre[1], d2 = y_centre[2] - x_centre[2];
@@ -118,19 +121,45 @@ double box_gap(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, c
     }
   }
   double gap = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 3; ++i)
-    gap = std::max(gap, std::abs(T[i]) - (a[i] + b[0] * Rf[i][0] + b[1] * Rf[i][1] + b[2] * Rf[i][2]));
-  for (int j = 0; j < 3; ++j)
-    gap = std::max(gap, std::abs(T[0] * R[0][j] + T[1] * R[1][j] + T[2] * R[2][j]) -
-                            (a[0] * Rf[0][j] + a[1] * Rf[1][j] + a[2] * Rf[2][j] + b[j]));
-  if (gap > 0.0) return gap;
+  const double* best = X;  // the face axis of the largest gap so far, and the centres' offset along it
+  double offset = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double g = std::abs(T[i]) - (a[i] + b[0] * Rf[i][0] + b[1] * Rf[i][1] + b[2] * Rf[i][2]);
+    if (g > gap) {
+      gap = g;
+      best = X + 3 * i;
+      offset = T[i];
+    }
+  }
+  for (int j = 0; j < 3; ++j) {
+    const double t = T[0] * R[0][j] + T[1] * R[1][j] + T[2] * R[2][j];
+    const double g = std::abs(t) - (a[0] * Rf[0][j] + a[1] * Rf[1][j] + a[2] * Rf[2][j] + b[j]);
+    if (g > gap) {
+      gap = g;
+      best = Y + 3 * j;
+      offset = t;
+    }
+  }
+  if (gap > 0.0) {
+    // The projections of the boxes are centred on those of their centres, so the sign of the centres'
+    // offset says on which side y lies.
+    axis = offset >= 0.0 ? Eigen::Vector3d(best[0], best[1], best[2])
+                         : Eigen::Vector3d(-best[0], -best[1], -best[2]);
+    return gap;
+  }
   for (int i = 0; i < 3; ++i) {
     const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
     for (int j = 0; j < 3; ++j) {
       const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-      const double g = std::abs(T[i2] * R[i1][j] - T[i1] * R[i2][j]) -
-                       (a[i1] * Rf[i2][j] + a[i2] * Rf[i1][j] + b[j1] * Rf[i][j2] + b[j2] * Rf[i][j1]);
-      if (g > 0.0) return g;
+      const double t = T[i2] * R[i1][j] - T[i1] * R[i2][j];
+      const double g =
+          std::abs(t) - (a[i1] * Rf[i2][j] + a[i2] * Rf[i1][j] + b[j1] * Rf[i][j2] + b[j2] * Rf[i][j1]);
+      if (g > 0.0) {
+        // Oriented by the centres' offset itself, whatever the handedness of the boxes' axes.
+        axis = x_axis.col(i).cross(y_axis.col(j));
+        if (axis[0] * d0 + axis[1] * d1 + axis[2] * d2 < 0.0) axis = -axis;
+        return g;
+      }
     }
   }
   return gap;
@@ -138,36 +167,54 @@ double box_gap(const Eigen::Matrix3d& x_axis, const Eigen::Vector3d& x_centre, c
 
 // The separation of node x of a tree in the world frame and node y of a tree placed by R, t (skipped when
 // `identity`): the bounding-sphere gap when the spheres are apart, otherwise box_gap. > 0: a lower bound
-// on the distance between their contents; <= 0: the boxes overlap.
+// on the distance between their contents, with `axis` (world frame, length <= 1, from x to y) along which
+// it holds; <= 0: the boxes overlap.
 inline double node_gap(const MeshBvh::Node& x, const MeshBvh::Node& y, bool identity,
-                       const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+                       const Eigen::Matrix3d& R, const Eigen::Vector3d& t, Eigen::Vector3d& axis) {
   const Eigen::Vector3d y_centre = identity ? Eigen::Vector3d(y.box.To) : Eigen::Vector3d(R * y.box.To + t);
   const double reach = x.radius + y.radius;
-  const double d2 = (y_centre - x.box.To).squaredNorm();
+  const Eigen::Vector3d d = y_centre - x.box.To;
+  const double d2 = d.squaredNorm();
   if (d2 > reach * reach) {
-    const double gap = std::sqrt(d2) - reach;
-    if (gap > 0.0) return gap;
+    const double length = std::sqrt(d2);
+    const double gap = length - reach;
+    if (gap > 0.0) {
+      axis = d / length;
+      return gap;
+    }
   }
-  return identity ? box_gap(x.box.axis, x.box.To, x.box.extent, y.box.axis, y_centre, y.box.extent)
-                  : box_gap(x.box.axis, x.box.To, x.box.extent, R * y.box.axis, y_centre, y.box.extent);
+  return identity ? box_gap(x.box.axis, x.box.To, x.box.extent, y.box.axis, y_centre, y.box.extent, axis)
+                  : box_gap(x.box.axis, x.box.To, x.box.extent, R * y.box.axis, y_centre, y.box.extent, axis);
 }
 
 // Lower bound on the distance between triangles (a0, a1, a2) and (b0, b1, b2) when one lies strictly on
 // one side of the other's plane (> 0: the smallest distance of its corners to that plane, which bounds
 // the distance to the plane and so to the other triangle), or a value <= 0 when neither plane separates
-// them. Zero-area triangles give no plane.
+// them. Zero-area triangles give no plane. When the gap is > 0, `axis` receives the unit normal of the
+// separating plane, pointing from triangle a to triangle b.
 double triangle_plane_gap(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
-                          const Eigen::Vector3d& b0, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2) {
+                          const Eigen::Vector3d& b0, const Eigen::Vector3d& b1, const Eigen::Vector3d& b2,
+                          Eigen::Vector3d& axis) {
+  // The gap of the q corners beyond the plane of p, and in `normal` the unit normal towards them.
   auto side = [](const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
-                 const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, const Eigen::Vector3d& q2) {
-    const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0);
-    const double len = n.norm();
+                 const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, const Eigen::Vector3d& q2,
+                 Eigen::Vector3d& normal) {
+    normal = (p1 - p0).cross(p2 - p0);
+    const double len = normal.norm();
     if (!(len > 0.0)) return -std::numeric_limits<double>::infinity();
-    const double s0 = n.dot(q0 - p0), s1 = n.dot(q1 - p0), s2 = n.dot(q2 - p0);
+    const double s0 = normal.dot(q0 - p0), s1 = normal.dot(q1 - p0), s2 = normal.dot(q2 - p0);
     const double lo = std::min({s0, s1, s2}), hi = std::max({s0, s1, s2});
+    normal /= lo >= -hi ? len : -len;
     return std::max(lo, -hi) / len;
   };
-  return std::max(side(a0, a1, a2, b0, b1, b2), side(b0, b1, b2, a0, a1, a2));
+  Eigen::Vector3d towards_a;
+  const double gap_b = side(a0, a1, a2, b0, b1, b2, axis);
+  const double gap_a = side(b0, b1, b2, a0, a1, a2, towards_a);
+  if (gap_a > gap_b) {
+    axis = -towards_a;
+    return gap_a;
+  }
+  return gap_b;
 }
 
 // The triangle test of face fa of a (world frame) and face fb of b (placed by R, t), written once so
@@ -634,6 +681,11 @@ constexpr double kClockLimit = 1e3;
 // A front smaller than this never counts as grown (regrow_factor applies to larger ones).
 constexpr std::size_t kMinFrontBase = 64;
 constexpr unsigned kNodeMask = (1u << 30) - 1;  // node id bits of FrontCollider::Entry::code
+// Separated pairs whose node of a has at most this many faces keep their separating plane: checking its
+// vertices against the plane (one dot product each) then costs less than testing the pair again, which
+// fits the node's box to the same vertices on three axes. On the tongue against palate and jaw, 8 / 16 /
+// 64 / 256 / all faces: 1,432 / 1,392 / 1,362 / 1,354 / 1,350 k instructions per step.
+constexpr int kPlaneFaces = 256;
 // A query is local when at most 1/kLocalFraction of the vertices moved (and b's pose did not change), and
 // at most 1/kDeadFraction of the front is dead: beyond that the full scan, which compacts the front,
 // costs about as much.
@@ -696,6 +748,22 @@ void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
   }
   const Eigen::Matrix3Xi& F = a.faces();
   const Eigen::Index n = a.vertices().cols();
+  // The distinct vertices under each node with at most kPlaneFaces faces (about a third of their
+  // corners), for the separating planes.
+  plane_vertex_offsets_.assign(num_nodes + 1, 0);
+  plane_vertices_.clear();
+  for (int i = 0; i < num_nodes; ++i) {
+    const MeshBvh::Node& node = a.node(i);
+    const std::size_t begin = plane_vertices_.size();
+    if (node.num_faces <= kPlaneFaces) {
+      for (int p = node.first_face; p < node.first_face + node.num_faces; ++p)
+        for (int c = 0; c < 3; ++c) plane_vertices_.push_back(F(c, a.leaf_order()[p]));
+      std::sort(plane_vertices_.begin() + begin, plane_vertices_.end());
+      plane_vertices_.erase(std::unique(plane_vertices_.begin() + begin, plane_vertices_.end()),
+                            plane_vertices_.end());
+    }
+    plane_vertex_offsets_[i + 1] = static_cast<int>(plane_vertices_.size());
+  }
   vertex_face_offsets_.assign(n + 1, 0);
   for (Eigen::Index f = 0; f < F.cols(); ++f)
     for (int k = 0; k < 3; ++k) ++vertex_face_offsets_[F(k, f) + 1];
@@ -794,7 +862,7 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
     for (int p = chain_head_[i]; p >= 0; p = chain_next_[p]) {
       Entry& e = front_[p];
       const unsigned state = e.code >> 30;
-      if (state == 3 || clock_[i] < e.budget) continue;
+      if (state == 3 || clock_[i] < e.budget || (state == 0 && renew_by_plane(e, planes_[p]))) continue;
       ++statistics_.retested_pairs;
       if (state != 0) --overlapping_;
       const std::size_t before = next_.size();
@@ -805,6 +873,8 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
         if (now == 2 && state != 2) hits_.push_back(p);
         e = next_.back();
         next_.pop_back();
+        planes_[p] = next_planes_.back();
+        next_planes_.pop_back();
       } else {
         e.code |= 3u << 30;
         e.budget = -kInfinity;
@@ -812,6 +882,7 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
       }
     }
   }
+  planes_.insert(planes_.end(), next_planes_.begin(), next_planes_.end());
   for (const Entry& e : next_) {
     const int p = static_cast<int>(front_.size());
     front_.push_back(e);
@@ -822,6 +893,49 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
     if (state != 0) ++overlapping_;
   }
   statistics_.candidates = overlapping_;
+}
+
+// Whether separated pair e, whose clock has used up its gap, is still separated by its plane: the
+// distance of the vertices under e.i (in b's frame) from the plane, less the safety allowance and 1e-12
+// of the offsets (far above the rounding of dot products of coordinates), is then its new gap.
+bool FrontCollider::renew_by_plane(Entry& e, const Plane& plane) {
+  if (!(plane.offset > -kInfinity)) return false;
+  const double farthest = farthest_vertex(e.i, plane.n);
+  const double allowance =
+      kGapSafety * (qa_->node(e.i).radius + b_->node(static_cast<int>(e.code & kNodeMask)).radius) +
+      1e-12 * (std::abs(plane.offset) + std::abs(farthest));
+  const double left = plane.offset - farthest - allowance;
+  if (!(left > 0.0)) return false;
+  e.budget = clock_[e.i] + left;
+  ++statistics_.renewed_pairs;
+  return true;
+}
+
+// A separated pair (i, j) with a gap along `world_axis` (from i to j) enters next_, with its separating
+// plane in b's frame when i has at most kPlaneFaces faces.
+void FrontCollider::separated(int i, int j, double gap, const Eigen::Vector3d& world_axis) {
+  next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
+  Plane plane;
+  if (qa_->node(i).num_faces <= kPlaneFaces) {
+    const Eigen::Vector3d n = identity_ ? world_axis : Eigen::Vector3d(R_.transpose() * world_axis);
+    const double length = n.norm();
+    if (length > 0.0) {
+      for (int k = 0; k < 3; ++k) plane.n[k] = n[k] / length;
+      // The faces of j lie at least gap / |axis| beyond the farthest vertex along the unit normal.
+      plane.offset = farthest_vertex(i, plane.n) + gap / length;
+    }
+  }
+  next_planes_.push_back(plane);
+}
+
+// The largest n · x over the vertices under node i of a (at most kPlaneFaces faces), in b's frame.
+double FrontCollider::farthest_vertex(int i, const double* n) const {
+  double farthest = -kInfinity;
+  for (int k = plane_vertex_offsets_[i]; k < plane_vertex_offsets_[i + 1]; ++k) {
+    const double* x = &local_(0, plane_vertices_[k]);
+    farthest = std::max(farthest, n[0] * x[0] + n[1] * x[1] + n[2] * x[2]);
+  }
+  return farthest;
 }
 
 void FrontCollider::process(int i, int j) {
@@ -838,7 +952,10 @@ void FrontCollider::process(int i, int j) {
     // Leaf pairs: the spheres, then the planes of the two triangles (a cheaper and, for flat triangles,
     // about as good a bound as the boxes), then the boxes, then the triangle test.
     const Eigen::Vector3d c = identity_ ? Eigen::Vector3d(nb.box.To) : Eigen::Vector3d(R_ * nb.box.To + t_);
-    double gap = usable((c - na.box.To).norm() - na.radius - nb.radius);
+    const double distance = (c - na.box.To).norm();
+    double gap = usable(distance - na.radius - nb.radius);
+    Eigen::Vector3d axis;
+    if (gap > 0.0) axis = (c - na.box.To) / distance;
     if (!(gap > 0.0)) {
       const Eigen::Matrix3Xd& Va = qa_->vertices();
       const Eigen::Matrix3Xd& Vb = b_->vertices();
@@ -851,23 +968,26 @@ void FrontCollider::process(int i, int j) {
           identity_ ? Eigen::Vector3d(Vb.col(Fb(1, fb))) : Eigen::Vector3d(R_ * Vb.col(Fb(1, fb)) + t_);
       const Eigen::Vector3d b2 =
           identity_ ? Eigen::Vector3d(Vb.col(Fb(2, fb))) : Eigen::Vector3d(R_ * Vb.col(Fb(2, fb)) + t_);
-      gap = usable(triangle_plane_gap(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)), b0, b1, b2));
-      if (!(gap > 0.0)) gap = usable(node_gap(na, nb, identity_, R_, t_));
+      gap = usable(
+          triangle_plane_gap(Va.col(Fa(0, fa)), Va.col(Fa(1, fa)), Va.col(Fa(2, fa)), b0, b1, b2, axis));
+      if (!(gap > 0.0)) gap = usable(node_gap(na, nb, identity_, R_, t_, axis));
       if (!(gap > 0.0)) {
         ++result_->triangle_tests;
         const bool hit = faces_intersect(*qa_, *b_, identity_, R_, t_, fa, fb);
-        // Kept while the clock has not moved at all: the next double above it.
+        // Kept while the clock has not moved at all: the next double above it; no plane.
         next_.push_back(make_entry(i, j, hit ? 2 : 1, std::nextafter(clock_[i], kInfinity)));
+        next_planes_.emplace_back();
         if (hit) result_->pairs.push_back({fa, fb});
         return;
       }
     }
-    next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
+    separated(i, j, gap, axis);
     return;
   }
-  const double gap = usable(node_gap(na, nb, identity_, R_, t_));
+  Eigen::Vector3d axis;
+  const double gap = usable(node_gap(na, nb, identity_, R_, t_, axis));
   if (gap > 0.0) {
-    next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
+    separated(i, j, gap, axis);
     return;
   }
   // Split the larger box, as collide() does.
@@ -914,8 +1034,10 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     restart_ = true;
 
   next_.clear();
+  next_planes_.clear();
   if (restart_) {
     front_.clear();
+    planes_.clear();
     mark_ignored_nodes(a, ignored_, ignored_prefix_, all_ignored_);
     std::fill(clock_.begin(), clock_.end(), 0.0);
     process(0, 0);
@@ -926,6 +1048,8 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
         (options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
     front_.reserve(room);
     next_.reserve(room);
+    planes_.reserve(room);
+    next_planes_.reserve(room);
     chain_next_.reserve(room);
     hits_.reserve(room);
     ++statistics_.full_queries;
@@ -973,14 +1097,16 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     const std::size_t size = front_.size();
     auto scan = [&](auto may_have_dead) {
       for (std::size_t k = 0; k < size; ++k) {
-        const Entry e = front_[k];
+        Entry e = front_[k];
         const unsigned state = e.code >> 30;
-        if (clock_[e.i] < e.budget && (state == 0 || same_pose)) {
+        if ((clock_[e.i] < e.budget && (state == 0 || same_pose)) ||
+            (state == 0 && renew_by_plane(e, planes_[k]))) {
           if (state != 0) {
             ++overlapping;
             if (state == 2)
               result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
           }
+          planes_[kept] = planes_[k];
           front_[kept++] = e;
           continue;
         }
@@ -994,12 +1120,14 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     else
       scan(std::false_type());
     front_.resize(kept);
+    planes_.resize(kept);
     statistics_.candidates = overlapping;
     dead_ = 0;
   }
   chains_valid_ = false;
   for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
   front_.insert(front_.end(), next_.begin(), next_.end());
+  planes_.insert(planes_.end(), next_planes_.begin(), next_planes_.end());
   overlapping_ = statistics_.candidates;
   local_.swap(previous_local_);
   previous_pose_ = pose_b;

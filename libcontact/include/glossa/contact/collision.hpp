@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <glossa/contact/mesh_bvh.hpp>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,9 @@ struct CoherenceStatistics {
   /// FrontCollider: queries answered locally, from the front pairs of the nodes over the moved vertices
   /// only (few vertices moved and the pose of `b` unchanged, e.g. between projection rounds)
   long local_queries = 0;
+  /// FrontCollider: separated pairs kept without a test by their separating plane after the motion clock
+  /// had used up their gap
+  long renewed_pairs = 0;
 };
 
 /// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b`, from one time step to the
@@ -177,7 +181,12 @@ struct FrontColliderOptions {
 ///    C_i, the running sum over queries of the largest displacement of any vertex under it, measured in b's
 ///    frame (so poses of `b` are covered): no vertex under i has moved by more than C_i(now) − C_i(then)
 ///    since the test. While that is below g, no face under i can touch a face under j, and the pair is kept
-///    untested. Otherwise the pair is tested again and descended where it overlaps.
+///    untested. When i has at most 256 faces, the pair also keeps the plane beyond which the faces under j
+///    lay: normal to the gap's axis, at the offset of the farthest vertex under i plus g. Once the clock
+///    has used up g, the vertices' current distance from that plane (one dot product each) is the
+///    pair's new gap while it is positive, and the pair is kept: faces that moved along the plane (a
+///    tongue rising past the teeth) keep their pairs without a test. Otherwise the pair is tested again
+///    and descended where it overlaps.
 ///  - An overlapping leaf pair keeps its triangle test's answer while none of the corners of its face of
 ///    `a` moved (and b's pose did not change); otherwise the triangles are tested again.
 /// So a query costs a scan of the front plus the tests near the contacts; faces far from `b` cost nothing
@@ -236,6 +245,17 @@ class FrontCollider {
   static Entry make_entry(int i, int j, int state, double budget) {
     return {i, static_cast<unsigned>(j) | (static_cast<unsigned>(state) << 30), budget};
   }
+  // The separating plane of the front pair at the same position, read only when the clock has used up
+  // its gap (so kept apart from the scanned entries): unit normal n in b's frame, pointing from the faces
+  // under i to those under j, which all lie at n · x >= offset (−∞: no plane, when i has more than 256
+  // faces or the pair is an overlapping leaf pair).
+  struct Plane {
+    double n[3] = {0.0, 0.0, 0.0};
+    double offset = -std::numeric_limits<double>::infinity();
+  };
+  bool renew_by_plane(Entry& e, const Plane& plane);
+  double farthest_vertex(int i, const double* n) const;
+  void separated(int i, int j, double gap, const Eigen::Vector3d& world_axis);
   void process(int i, int j);
   void start(MeshBvh& a, const MeshBvh& b);
   void local_query(const MeshBvh& a, const MeshBvh& b, CollisionResult& result);
@@ -257,6 +277,8 @@ class FrontCollider {
   bool identity_ = true;
   CollisionResult* result_ = nullptr;
   std::vector<Entry> front_, next_;
+  std::vector<Plane> planes_, next_planes_;                 // one per entry of front_, next_
+  std::vector<int> plane_vertex_offsets_, plane_vertices_;  // per node of a with planes: its vertices (CSR)
   std::vector<double> clock_;        // per node of a: accumulated largest vertex displacement [m]
   std::vector<double> node_motion_;  // per node of a: largest vertex displacement in this query [m]
   std::vector<int> post_order_;      // nodes of a, children before parents
