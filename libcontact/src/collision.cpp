@@ -783,7 +783,6 @@ void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
   chain_head_.assign(num_nodes, -1);
   chains_valid_ = false;
   dead_ = 0;
-  overlapping_ = 0;
   ignored_.clear();
   restart_ = true;
 }
@@ -864,12 +863,12 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
       const unsigned state = e.code >> 30;
       if (state == 3 || clock_[i] < e.budget || (state == 0 && renew_by_plane(e, planes_[p]))) continue;
       ++statistics_.retested_pairs;
-      if (state != 0) --overlapping_;
+      if (state != 0) --statistics_.candidates;
       const std::size_t before = next_.size();
       process(i, static_cast<int>(e.code & kNodeMask));
       if (next_.size() == before + 1 && next_.back().i == i) {
         const unsigned now = next_.back().code >> 30;
-        if (now != 0) ++overlapping_;
+        if (now != 0) ++statistics_.candidates;
         if (now == 2 && state != 2) hits_.push_back(p);
         e = next_.back();
         next_.pop_back();
@@ -890,9 +889,8 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
     chain_head_[e.i] = p;
     const unsigned state = e.code >> 30;
     if (state == 2) hits_.push_back(p);
-    if (state != 0) ++overlapping_;
+    if (state != 0) ++statistics_.candidates;
   }
-  statistics_.candidates = overlapping_;
 }
 
 // Whether separated pair e, whose clock has used up its gap, is still separated by its plane: the
@@ -1128,7 +1126,6 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
   for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
   front_.insert(front_.end(), next_.begin(), next_.end());
   planes_.insert(planes_.end(), next_planes_.begin(), next_planes_.end());
-  overlapping_ = statistics_.candidates;
   local_.swap(previous_local_);
   previous_pose_ = pose_b;
   statistics_.front_pairs = static_cast<int>(front_.size());

@@ -303,7 +303,6 @@ class FrontCollider {
   std::vector<int> chain_next_;     // per front position: the previous one with the same node, or −1
   std::vector<int> hits_;           // front positions of intersecting leaf pairs (some may be stale)
   std::size_t dead_ = 0;            // dead entries in front_ (retested by a local query)
-  int overlapping_ = 0;             // live overlapping leaf pairs in front_
 };
 
 /// The same answer by testing every pair of faces (O(m_a m_b)); the reference for tests and benchmarks.
