@@ -192,34 +192,37 @@ TEST(FrontCollider, FarSurfacesAreNotTestedAgainUntilTheyHaveMovedByTheirGap) {
   EXPECT_LE(collider.statistics().full_queries, 3);
 }
 
-TEST(FrontCollider, FacesSlidingAlongTheirSeparatingPlaneKeepTheirPairsUntested) {
-  // A 4 mm face, tilted by 0.1 rad and its lowest corner 0.3 mm above a tilted plane, slides parallel
-  // to the plane by 0.2 mm per query, 24 mm in all: the clock uses up the gaps of its pairs with the
-  // plane's nodes within a query or two, but its corners keep their distance from the planes that
-  // separate them, so those pairs are kept without a test. Then the face sinks into the plane: every
-  // query equals brute force throughout.
-  TriangleMesh soft;
-  soft.vertices.resize(3, 3);
-  soft.vertices << 0.0, 0.004, 0.0, 0.0, 0.0, 0.004, 3e-4, 3e-4, 3e-4 + 0.004 * std::sin(0.1);
-  soft.faces.resize(3, 1);
-  soft.faces << 0, 1, 2;
+// What slide_along_plane saw.
+struct Slide {
+  long retests = 0;        // pairs tested again while sliding
+  std::size_t pairs = 0;   // intersecting pairs at the end
+  long renewed_pairs = 0;  // pairs kept by their separating planes
+};
+
+// `soft`, placed 0.3 mm above the plane z = 0 (a 100 mm grid), slides parallel to it by 0.2 mm per
+// query, 24 mm in all, then sinks into it by 0.02 mm per query for 30 queries, everything placed by a
+// tilted and shifted pose: the clocks use up the gaps of the pairs near the plane within a query or
+// two, but the faces keep their distance from the planes that separate them. Every query must equal
+// brute force.
+void slide_along_plane(const TriangleMesh& soft, Slide& slide) {
   const TriangleMesh plane = test::grid_plane(16, 0.05, 0.0);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1.0, 1.0, 0.0).normalized()).toRotationMatrix();
   pose.translation() = Eigen::Vector3d(0.01, -0.02, 0.03);
   const Eigen::Vector3d along = pose.linear() * Eigen::Vector3d(1.0, 0.5, 0.0).normalized();
   const Eigen::Vector3d normal = pose.linear() * Eigen::Vector3d::UnitZ();
-  const Eigen::Matrix3Xd start = pose * soft.vertices;
+  Eigen::Matrix3Xd start = soft.vertices;
+  start.row(2).array() += 3e-4 - start.row(2).minCoeff();
+  start = pose * start;
   MeshBvh tree(start, soft.faces);
   const MeshBvh rigid_tree(plane.vertices, plane.faces);
   FrontCollider collider;
   CollisionResult front, brute;
-  long sliding_retests = 0;
   for (int k = 0; k < 150; ++k) {
-    const double slide = 2e-4 * std::min(k, 120) - 0.012;
-    const double sink = 2e-5 * std::max(k - 120, 0);  // 0.6 mm down over the last 30 queries
+    const double shift = 2e-4 * std::min(k, 120) - 0.012;
+    const double sink = 2e-5 * std::max(k - 120, 0);
     Eigen::Matrix3Xd X = start;
-    X.colwise() += slide * along - sink * normal;
+    X.colwise() += shift * along - sink * normal;
     const long before = collider.statistics().retested_pairs;
     tree.set_vertices(X);
     collider.collide(tree, rigid_tree, pose, front);
@@ -227,40 +230,38 @@ TEST(FrontCollider, FacesSlidingAlongTheirSeparatingPlaneKeepTheirPairsUntested)
     ASSERT_EQ(sorted_pairs(front), sorted_pairs(brute)) << "query " << k;
     if (k < 120) {
       ASSERT_TRUE(brute.pairs.empty()) << "query " << k;
-      sliding_retests += collider.statistics().retested_pairs - before;
+      slide.retests += collider.statistics().retested_pairs - before;
     }
   }
-  EXPECT_FALSE(brute.pairs.empty());
-  // The clocks alone retest a pair in every query (119 tests while sliding).
-  EXPECT_LE(sliding_retests, 5);
-  EXPECT_GT(collider.statistics().renewed_pairs, 100);
+  slide.pairs = brute.pairs.size();
+  slide.renewed_pairs = collider.statistics().renewed_pairs;
+}
+
+TEST(FrontCollider, FacesSlidingAlongTheirSeparatingPlaneKeepTheirPairsUntested) {
+  // One 4 mm face, tilted by 0.1 rad: its pairs are all kept by their planes.
+  TriangleMesh soft;
+  soft.vertices.resize(3, 3);
+  soft.vertices << 0.0, 0.004, 0.0, 0.0, 0.0, 0.004, 0.0, 0.0, 0.004 * std::sin(0.1);
+  soft.faces.resize(3, 1);
+  soft.faces << 0, 1, 2;
+  Slide slide;
+  slide_along_plane(soft, slide);
+  if (HasFatalFailure()) return;
+  EXPECT_GT(slide.pairs, 0u);
+  // The clocks alone test a pair again in every query: 119 tests while sliding.
+  EXPECT_LE(slide.retests, 5);
+  EXPECT_GT(slide.renewed_pairs, 100);
 }
 
 TEST(FrontCollider, SphereSlidingAlongAPlaneKeepsMostPairsUntested) {
-  // The same for a sphere of 320 faces 0.3 mm above the plane: most of its pairs keep their planes;
-  // those separated along axes slanted to the motion (bounding-sphere gaps) are tested again.
-  const double radius = 0.01;
-  const TriangleMesh soft = test::icosphere(2, radius, Eigen::Vector3d(0.0, 0.0, radius + 3e-4));
-  const TriangleMesh plane = test::grid_plane(16, 0.05, 0.0);
-  MeshBvh tree(soft.vertices, soft.faces);
-  const MeshBvh rigid_tree(plane.vertices, plane.faces);
-  FrontCollider collider;
-  CollisionResult front, brute;
-  long sliding_retests = 0;
-  for (int k = 0; k < 150; ++k) {
-    Eigen::Matrix3Xd X = soft.vertices;
-    X.row(0).array() += 2e-4 * std::min(k, 120) - 0.012;
-    X.row(2).array() -= 2e-5 * std::max(k - 120, 0);
-    const long before = collider.statistics().retested_pairs;
-    tree.set_vertices(X);
-    collider.collide(tree, rigid_tree, Eigen::Isometry3d::Identity(), front);
-    collide_brute_force(X, soft.faces, plane.vertices, plane.faces, Eigen::Isometry3d::Identity(), brute);
-    ASSERT_EQ(sorted_pairs(front), sorted_pairs(brute)) << "query " << k;
-    if (k < 120) sliding_retests += collider.statistics().retested_pairs - before;
-  }
-  EXPECT_GT(brute.pairs.size(), 10u);
-  // The clocks alone: 5,321 tests while sliding; with the planes 631.
-  EXPECT_LT(sliding_retests, 1000);
+  // A sphere of 320 faces: most of its pairs keep their planes; those separated along axes slanted to
+  // the motion (bounding-sphere gaps) are tested again.
+  Slide slide;
+  slide_along_plane(test::icosphere(2, 0.01, Eigen::Vector3d::Zero()), slide);
+  if (HasFatalFailure()) return;
+  EXPECT_GE(slide.pairs, 10u);
+  // The clocks alone: 6,587 tests while sliding; with the planes 661.
+  EXPECT_LT(slide.retests, 1000);
 }
 
 TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
