@@ -228,7 +228,8 @@ class FrontCollider {
   void reset();
 
   /// Counters since construction or reset(): queries, full_queries (descents from the roots),
-  /// retested_pairs, front_pairs and candidates (overlapping leaf pairs in the front).
+  /// local_queries, retested_pairs, renewed_pairs, front_pairs and candidates (overlapping leaf pairs in
+  /// the front).
   const CoherenceStatistics& statistics() const { return statistics_; }
   /// The options in use.
   const Options& options() const { return options_; }
