@@ -910,11 +910,11 @@ bool FrontCollider::renew_by_plane(Entry& e, const Plane& plane) {
 }
 
 // A separated pair (i, j) with a gap along `world_axis` (from i to j) enters next_, with its separating
-// plane in b's frame when i has at most kPlaneFaces faces.
+// plane in b's frame when i has its vertices listed (at most kPlaneFaces faces).
 void FrontCollider::separated(int i, int j, double gap, const Eigen::Vector3d& world_axis) {
   next_.push_back(make_entry(i, j, 0, clock_[i] + gap));
   Plane plane;
-  if (qa_->node(i).num_faces <= kPlaneFaces) {
+  if (plane_vertex_offsets_[i] < plane_vertex_offsets_[i + 1]) {
     const Eigen::Vector3d n = identity_ ? world_axis : Eigen::Vector3d(R_.transpose() * world_axis);
     const double length = n.norm();
     if (length > 0.0) {
@@ -950,10 +950,11 @@ void FrontCollider::process(int i, int j) {
     // Leaf pairs: the spheres, then the planes of the two triangles (a cheaper and, for flat triangles,
     // about as good a bound as the boxes), then the boxes, then the triangle test.
     const Eigen::Vector3d c = identity_ ? Eigen::Vector3d(nb.box.To) : Eigen::Vector3d(R_ * nb.box.To + t_);
-    const double distance = (c - na.box.To).norm();
+    const Eigen::Vector3d centres = c - na.box.To;
+    const double distance = centres.norm();
     double gap = usable(distance - na.radius - nb.radius);
     Eigen::Vector3d axis;
-    if (gap > 0.0) axis = (c - na.box.To) / distance;
+    if (gap > 0.0) axis = centres / distance;
     if (!(gap > 0.0)) {
       const Eigen::Matrix3Xd& Va = qa_->vertices();
       const Eigen::Matrix3Xd& Vb = b_->vertices();
