@@ -686,9 +686,8 @@ constexpr unsigned kNodeMask = (1u << 30) - 1;  // node id bits of FrontCollider
 // fits the node's box to the same vertices on three axes. On the tongue against palate and jaw, 8 / 16 /
 // 64 / 256 / all faces: 1,432 / 1,392 / 1,362 / 1,354 / 1,350 k instructions per step.
 constexpr int kPlaneFaces = 256;
-// A query is local when at most 1/kLocalFraction of the vertices moved (and b's pose did not change), and
-// at most 1/kDeadFraction of the front is dead: beyond that the full scan, which compacts the front,
-// costs about as much.
+// A query is local when at most 1/kLocalFraction of the vertices moved (and b's pose did not change). The
+// front is compacted before a query when more than 1/kDeadFraction of it is dead.
 constexpr Eigen::Index kLocalFraction = 8;
 constexpr std::size_t kDeadFraction = 4;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -726,17 +725,19 @@ void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
   const int num_nodes = a.num_nodes();
   clock_.assign(num_nodes, 0.0);
   node_motion_.assign(num_nodes, 0.0);
-  // Breadth-first order reversed: children before their parents.
-  post_order_.clear();
-  post_order_.push_back(0);
-  for (std::size_t k = 0; k < post_order_.size(); ++k) {
-    const int c = a.first_child(post_order_[k]);
+  // The inner nodes in breadth-first order reversed (children before their parents), with their first
+  // child, so that the clocks are updated leaves first, then inner nodes, without a branch on the kind.
+  inner_order_.clear();
+  std::vector<int> queue{0};
+  for (std::size_t k = 0; k < queue.size(); ++k) {
+    const int c = a.first_child(queue[k]);
     if (c >= 0) {
-      post_order_.push_back(c);
-      post_order_.push_back(c + 1);
+      inner_order_.push_back({queue[k], c});
+      queue.push_back(c);
+      queue.push_back(c + 1);
     }
   }
-  std::reverse(post_order_.begin(), post_order_.end());
+  std::reverse(inner_order_.begin(), inner_order_.end());
   vertex_motion_.assign(a.vertices().cols(), 0.0);
   // What a local query needs: parents, the leaf of each face, the faces around each vertex.
   parent_.assign(num_nodes, -1);
@@ -781,27 +782,23 @@ void FrontCollider::start(MeshBvh& a, const MeshBvh& b) {
   dirty_.clear();
   dirty_.reserve(num_nodes);
   chain_head_.assign(num_nodes, -1);
-  chains_valid_ = false;
   dead_ = 0;
   ignored_.clear();
   restart_ = true;
 }
 
-void FrontCollider::build_chains() {
-  std::fill(chain_head_.begin(), chain_head_.end(), -1);
-  const int size = static_cast<int>(front_.size());
-  chain_next_.resize(front_.size());
-  hits_.clear();
-  const Entry* front = front_.data();
-  int* head = chain_head_.data();
-  int* next = chain_next_.data();
-  for (int p = 0; p < size; ++p) {
-    const int i = front[p].i;
-    next[p] = head[i];
-    head[i] = p;
-    if ((front[p].code >> 30) == 2) hits_.push_back(p);
+// Appends next_ (and next_planes_) to the front, each pair linked into its node's chain.
+void FrontCollider::append_next() {
+  planes_.insert(planes_.end(), next_planes_.begin(), next_planes_.end());
+  for (const Entry& e : next_) {
+    const int p = static_cast<int>(front_.size());
+    front_.push_back(e);
+    chain_next_.push_back(chain_head_[e.i]);
+    chain_head_[e.i] = p;
+    const unsigned state = e.code >> 30;
+    if (state == 2) hits_.push_back(p);
+    if (state != 0) ++statistics_.candidates;
   }
-  chains_valid_ = true;
 }
 
 void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionResult& result) {
@@ -841,55 +838,82 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
     }
   }
   for (const int i : dirty_) clock_[i] += node_motion_[i];
-  // Only the pairs of moved nodes can have used up their budgets. Their pairs are found through chains
-  // of front positions per node of a, linked once after each full scan. The intersecting pairs that keep
-  // their answer are reported first (those tested again are reported by process()).
-  if (!chains_valid_) build_chains();
+  // Only the pairs of moved nodes can have used up their budgets; they are found through the chains of
+  // front positions per node of a.
+  report_kept_hits(a, b, true, result);
+  for (const int i : dirty_)
+    for (int p = chain_head_[i]; p >= 0; p = chain_next_[p])
+      if (!within_budget(front_[p], true)) visit(p);
+  append_next();
+}
+
+// Reports the intersecting leaf pairs of the front that keep their answer in this query (those tested
+// again are reported by process()), and drops the positions of pairs no longer intersecting from hits_.
+void FrontCollider::report_kept_hits(const MeshBvh& a, const MeshBvh& b, bool same_pose,
+                                     CollisionResult& result) {
   std::size_t live = 0;
   for (const int p : hits_) {
     const Entry& e = front_[p];
     if ((e.code >> 30) != 2) continue;  // no longer intersecting, or dead
     hits_[live++] = p;
-    if (clock_[e.i] < e.budget)
+    if (same_pose && clock_[e.i] < e.budget)
       result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
   }
   hits_.resize(live);
-  // A retested pair usually replaces itself (still separated, with a new budget, or a leaf pair tested
-  // again) and keeps its place and chain; otherwise it dies in place (dropped by the next full scan) and
-  // its replacements, pairs of descendants, are appended and linked.
-  for (const int i : dirty_) {
-    for (int p = chain_head_[i]; p >= 0; p = chain_next_[p]) {
-      Entry& e = front_[p];
-      const unsigned state = e.code >> 30;
-      if (state == 3 || clock_[i] < e.budget || (state == 0 && renew_by_plane(e, planes_[p]))) continue;
-      ++statistics_.retested_pairs;
-      if (state != 0) --statistics_.candidates;
-      const std::size_t before = next_.size();
-      process(i, static_cast<int>(e.code & kNodeMask));
-      if (next_.size() == before + 1 && next_.back().i == i) {
-        const unsigned now = next_.back().code >> 30;
-        if (now != 0) ++statistics_.candidates;
-        if (now == 2 && state != 2) hits_.push_back(p);
-        e = next_.back();
-        next_.pop_back();
-        planes_[p] = next_planes_.back();
-        next_planes_.pop_back();
-      } else {
-        e.code |= 3u << 30;
-        e.budget = -kInfinity;
-        ++dead_;
-      }
-    }
+}
+
+// Front pair p, beyond its budget (within_budget() is false), is kept while its plane still separates it;
+// otherwise it is tested again. A separated pair that is still separated replaces itself with its new
+// budget and keeps its place and chain. Any other retested pair dies in place (dropped when the front is
+// compacted), and its replacements are appended and linked by append_next(): leaf pairs too, although
+// they replace themselves, so that the pairs tested in every query (those near the contacts) gather at
+// the end of the front and the scan's branch on them is predictable. Replaced in place, they cost 45 %
+// more mispredicted branches in the benchmark's run (1.11 M against 0.79 M, callgrind's model).
+void FrontCollider::visit(std::size_t p) {
+  Entry& e = front_[p];
+  const unsigned state = e.code >> 30;
+  if (state == 3 || (state == 0 && renew_by_plane(e, planes_[p]))) return;
+  ++statistics_.retested_pairs;
+  if (state != 0) --statistics_.candidates;
+  const int i = e.i;
+  const std::size_t before = next_.size();
+  process(i, static_cast<int>(e.code & kNodeMask));
+  // process() may have grown next_, but front_ (and so e) stays where it is.
+  if (state == 0 && next_.size() == before + 1 && next_.back().i == i) {
+    const unsigned now = next_.back().code >> 30;
+    if (now != 0) ++statistics_.candidates;
+    if (now == 2) hits_.push_back(static_cast<int>(p));
+    e = next_.back();
+    next_.pop_back();
+    planes_[p] = next_planes_.back();
+    next_planes_.pop_back();
+  } else {
+    e.code |= 3u << 30;
+    e.budget = -kInfinity;
+    ++dead_;
   }
-  planes_.insert(planes_.end(), next_planes_.begin(), next_planes_.end());
-  for (const Entry& e : next_) {
-    const int p = static_cast<int>(front_.size());
-    front_.push_back(e);
-    chain_next_.push_back(chain_head_[e.i]);
-    chain_head_[e.i] = p;
-    const unsigned state = e.code >> 30;
-    if (state == 2) hits_.push_back(p);
-    if (state != 0) ++statistics_.candidates;
+}
+
+// Drops the dead pairs and links the chains and hits_ of the remaining ones anew.
+void FrontCollider::compact() {
+  ++statistics_.compactions;
+  std::size_t kept = 0;
+  for (std::size_t p = 0; p < front_.size(); ++p) {
+    if ((front_[p].code >> 30) == 3) continue;
+    front_[kept] = front_[p];
+    planes_[kept++] = planes_[p];
+  }
+  front_.resize(kept);
+  planes_.resize(kept);
+  dead_ = 0;
+  std::fill(chain_head_.begin(), chain_head_.end(), -1);
+  chain_next_.resize(kept);
+  hits_.clear();
+  for (std::size_t p = 0; p < kept; ++p) {
+    const int i = front_[p].i;
+    chain_next_[p] = chain_head_[i];
+    chain_head_[i] = static_cast<int>(p);
+    if ((front_[p].code >> 30) == 2) hits_.push_back(static_cast<int>(p));
   }
 }
 
@@ -1037,14 +1061,18 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
   if (restart_) {
     front_.clear();
     planes_.clear();
+    chain_next_.clear();
+    std::fill(chain_head_.begin(), chain_head_.end(), -1);
+    hits_.clear();
+    dead_ = 0;
     mark_ignored_nodes(a, ignored_, ignored_prefix_, all_ignored_);
     std::fill(clock_.begin(), clock_.end(), 0.0);
     process(0, 0);
     front_base_ = next_.size();
-    // Room for the front up to the size that makes the next query start afresh, and for that query's
-    // growth: steady-state queries then never allocate.
+    // Room for the front up to the size that makes the next query start afresh, its dead pairs and that
+    // query's growth: steady-state queries then never allocate.
     const std::size_t room = static_cast<std::size_t>(
-        (options_.regrow_factor + 1.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
+        (options_.regrow_factor + 2.0) * static_cast<double>(std::max(front_base_, kMinFrontBase)));
     front_.reserve(room);
     next_.reserve(room);
     planes_.reserve(room);
@@ -1054,12 +1082,12 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     ++statistics_.full_queries;
     statistics_.candidates = 0;
     restart_ = false;
-    dead_ = 0;
   } else {
+    if (dead_ > front_.size() / kDeadFraction) compact();
     // Leaf pairs were decided in the old pose of b: a change of pose, even one that leaves a's vertices
     // where they were in b's frame, tests them again (the triangle test runs in the world frame).
     const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
-    if (same_pose && dead_ <= front_.size() / kDeadFraction) {
+    if (same_pose) {
       moved_.clear();
       const std::size_t limit = static_cast<std::size_t>(X.cols() / kLocalFraction);
       for (Eigen::Index v = 0; v < X.cols() && moved_.size() <= limit; ++v)
@@ -1076,60 +1104,22 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     for (Eigen::Index v = 0; v < X.cols(); ++v)
       vertex_motion_[v] = (local_.col(v) - previous_local_.col(v)).norm();
     const Eigen::Matrix3Xi& F = a.faces();
-    for (const int i : post_order_) {
-      const MeshBvh::Node& node = a.node(i);
-      double motion;
-      if (node.face >= 0) {
-        motion = std::max({vertex_motion_[F(0, node.face)], vertex_motion_[F(1, node.face)],
-                           vertex_motion_[F(2, node.face)]});
-      } else {
-        motion = std::max(node_motion_[node.first_child], node_motion_[node.first_child + 1]);
-      }
-      node_motion_[i] = motion;
-      clock_[i] += motion;
-    }
-    // Kept pairs are compacted in place; the pairs that replace a retested one go to next_ and are
-    // appended after the scan. Dead pairs (left by local queries) are dropped; the test for them is
-    // compiled only into the loop that runs when there are any, since this loop is the scan.
-    std::size_t kept = 0;
-    int overlapping = 0;
+    for (Eigen::Index f = 0; f < F.cols(); ++f)
+      node_motion_[leaf_of_face_[f]] =
+          std::max({vertex_motion_[F(0, f)], vertex_motion_[F(1, f)], vertex_motion_[F(2, f)]});
+    for (const auto& [i, c] : inner_order_) node_motion_[i] = std::max(node_motion_[c], node_motion_[c + 1]);
+    for (std::size_t i = 0; i < clock_.size(); ++i) clock_[i] += node_motion_[i];
+    // The scan: every pair is visited where it lies; the replacements of split pairs are appended after
+    // it.
+    report_kept_hits(a, b, same_pose, result);
     const std::size_t size = front_.size();
-    auto scan = [&](auto may_have_dead) {
-      for (std::size_t k = 0; k < size; ++k) {
-        Entry e = front_[k];
-        const unsigned state = e.code >> 30;
-        if ((clock_[e.i] < e.budget && (state == 0 || same_pose)) ||
-            (state == 0 && renew_by_plane(e, planes_[k]))) {
-          if (state != 0) {
-            ++overlapping;
-            if (state == 2)
-              result.pairs.push_back({a.leaf_face(e.i), b.leaf_face(static_cast<int>(e.code & kNodeMask))});
-          }
-          planes_[kept] = planes_[k];
-          front_[kept++] = e;
-          continue;
-        }
-        if (decltype(may_have_dead)::value && state == 3) continue;
-        ++statistics_.retested_pairs;
-        process(e.i, static_cast<int>(e.code & kNodeMask));
-      }
-    };
-    if (dead_ > 0)
-      scan(std::true_type());
-    else
-      scan(std::false_type());
-    front_.resize(kept);
-    planes_.resize(kept);
-    statistics_.candidates = overlapping;
-    dead_ = 0;
+    for (std::size_t p = 0; p < size; ++p)
+      if (!within_budget(front_[p], same_pose)) visit(p);
   }
-  chains_valid_ = false;
-  for (const Entry& e : next_) statistics_.candidates += (e.code >> 30) != 0 ? 1 : 0;
-  front_.insert(front_.end(), next_.begin(), next_.end());
-  planes_.insert(planes_.end(), next_planes_.begin(), next_planes_.end());
+  append_next();
   local_.swap(previous_local_);
   previous_pose_ = pose_b;
-  statistics_.front_pairs = static_cast<int>(front_.size());
+  statistics_.front_pairs = static_cast<int>(front_.size() - dead_);
   result_ = nullptr;
 }
 

@@ -161,6 +161,7 @@ TEST(FrontCollider, EqualsFullQueryAndBruteForceOnRandomMotion) {
   EXPECT_GE(st.full_queries, 1);  // the first query, and regrowths after the jumps
   EXPECT_LT(st.full_queries, 15);
   EXPECT_GT(st.retested_pairs, 0);
+  EXPECT_GT(st.compactions, 0);  // the answers above were checked across compactions
 }
 
 TEST(FrontCollider, FarSurfacesAreNotTestedAgainUntilTheyHaveMovedByTheirGap) {
@@ -283,7 +284,7 @@ TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
   CollisionResult front, full, brute;
   Eigen::Matrix3Xd X = soft.vertices;
   Eigen::Isometry3d pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.0, 0.0);
-  int local_rounds = 0, total_pairs = 0;
+  int local_rounds = 0, few_rounds = 0, total_pairs = 0;
   long split_before = 0;
   auto query = [&](const char* what, int step, int round) {
     tree.set_vertices(X);
@@ -323,14 +324,16 @@ TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
         ASSERT_EQ(local_now, local_before) << "step " << step;
       } else {
         local_rounds += static_cast<int>(local_now - local_before);
+        ++few_rounds;
       }
     }
     split_before = collider.statistics().retested_pairs;
   }
   EXPECT_GT(total_pairs, 2000);
   EXPECT_GT(split_before, 0);
-  // Nearly every few-vertex round (114 of them) was local (a full scan only when dead pairs piled up).
-  EXPECT_GT(local_rounds, 100) << local_rounds;
+  // Every few-vertex round was local: dead pairs are dropped by compactions, not by full scans.
+  EXPECT_EQ(local_rounds, few_rounds);
+  EXPECT_GT(collider.statistics().compactions, 0);
   EXPECT_EQ(collider.statistics().full_queries, 1);
 }
 

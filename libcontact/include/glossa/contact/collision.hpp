@@ -6,6 +6,7 @@
 #include <glossa/contact/mesh_bvh.hpp>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace glossa::contact {
@@ -78,6 +79,9 @@ struct CoherenceStatistics {
   /// FrontCollider: separated pairs kept without a test by their separating plane after the motion clock
   /// had used up their gap
   long renewed_pairs = 0;
+  /// FrontCollider: compactions of the front, which drop its dead pairs (those retested and replaced by
+  /// appended pairs) once they exceed a quarter of it
+  long compactions = 0;
 };
 
 /// Intersecting triangle pairs of a deforming mesh `a` against a mesh `b`, from one time step to the
@@ -193,14 +197,14 @@ struct FrontColliderOptions {
 /// until they have moved by their distance. When only a few vertices moved (at most 1/8 of them) and the
 /// pose of `b` did not change — the re-detections between the rounds of a contact projection — the query
 /// is local: it updates the clocks of the nodes over the moved vertices only and visits only their front
-/// pairs, through chains of front positions per node (linked at the first local query after a full scan,
-/// then kept up to date); a retested pair is replaced in place, or, when it splits, marked dead and
-/// dropped by the next full scan, which compacts the front. The front is rebuilt from the roots when it has
-/// grown by regrow_factor, or when the root's clock exceeds 1000 root radii. The answer is the set of pairs
-/// collide() finds (in another order), with the same triangle test, minus those of ignored faces of `a`; the
-/// tests check it against collide() and brute force. `a`'s boxes may be stale (MeshBvh::set_vertices): only
-/// the nodes that a test reaches are fitted (MeshBvh::fit_node). Not thread-safe; one collider per pair of
-/// meshes.
+/// pairs, through chains of front positions per node. Every query visits pairs where they lie: a separated
+/// pair that is still separated is replaced in place; any other retested pair is marked dead and its
+/// replacements are appended (and linked), and the front is compacted when more than a quarter of it is
+/// dead. The front is rebuilt from the roots when it has grown by regrow_factor, or when the root's clock
+/// exceeds 1000 root radii. The answer is the set of pairs collide() finds (in another order), with the
+/// same triangle test, minus those of ignored faces of `a`; the tests check it against collide() and brute
+/// force. `a`'s boxes may be stale (MeshBvh::set_vertices): only the nodes that a test reaches are fitted
+/// (MeshBvh::fit_node). Not thread-safe; one collider per pair of meshes.
 class FrontCollider {
  public:
   /// Tuning (see FrontColliderOptions).
@@ -228,8 +232,8 @@ class FrontCollider {
   void reset();
 
   /// Counters since construction or reset(): queries, full_queries (descents from the roots),
-  /// local_queries, retested_pairs, renewed_pairs, front_pairs and candidates (overlapping leaf pairs in
-  /// the front).
+  /// local_queries, retested_pairs, renewed_pairs, compactions, front_pairs and candidates (overlapping leaf
+  /// pairs in the front).
   const CoherenceStatistics& statistics() const { return statistics_; }
   /// The options in use.
   const Options& options() const { return options_; }
@@ -239,7 +243,7 @@ class FrontCollider {
   struct Entry {
     int i = 0;            // node of a
     unsigned code = 0;    // node of b, and in the top two bits the state: 0 separated, 1 overlapping leaves,
-                          // 2 intersecting leaves, 3 dead (replaced by a local query's retest)
+                          // 2 intersecting leaves, 3 dead (retested, its replacements appended)
     double budget = 0.0;  // kept while clock_[i] < budget: for a separated pair, the clock of i up to which
                           // it stays separated; for a leaf pair, just above the clock at its test
   };
@@ -260,7 +264,15 @@ class FrontCollider {
   void process(int i, int j);
   void start(MeshBvh& a, const MeshBvh& b);
   void local_query(const MeshBvh& a, const MeshBvh& b, CollisionResult& result);
-  void build_chains();
+  void append_next();
+  void report_kept_hits(const MeshBvh& a, const MeshBvh& b, bool same_pose, CollisionResult& result);
+  // Whether front pair e keeps its answer untested: its node of a has moved by less than its budget (a
+  // leaf pair: not at all, and b's pose did not change). Dead pairs never are.
+  bool within_budget(const Entry& e, bool same_pose) const {
+    return clock_[e.i] < e.budget && ((e.code >> 30) == 0 || same_pose);
+  }
+  void visit(std::size_t p);
+  void compact();
 
   Options options_;
   CoherenceStatistics statistics_;
@@ -282,7 +294,7 @@ class FrontCollider {
   std::vector<int> plane_vertex_offsets_, plane_vertices_;  // per node of a with planes: its vertices (CSR)
   std::vector<double> clock_;        // per node of a: accumulated largest vertex displacement [m]
   std::vector<double> node_motion_;  // per node of a: largest vertex displacement in this query [m]
-  std::vector<int> post_order_;      // nodes of a, children before parents
+  std::vector<std::pair<int, int>> inner_order_;  // inner nodes of a and first child, children first
   std::vector<double> vertex_motion_;
   Eigen::Matrix3Xd local_, previous_local_;  // a's vertices in b's frame: this query, the last one
   Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
@@ -299,11 +311,10 @@ class FrontCollider {
   std::vector<long> node_stamp_;    // per node of a: query at which node_motion_ was set
   std::vector<int> dirty_;          // nodes of a over the moved vertices
   long stamp_ = 0;                  // counts the queries, for the stamps
-  bool chains_valid_ = false;       // chain_head_, chain_next_ and hits_ describe front_
   std::vector<int> chain_head_;     // per node of a: last front position with that node, −1 if none
   std::vector<int> chain_next_;     // per front position: the previous one with the same node, or −1
   std::vector<int> hits_;           // front positions of intersecting leaf pairs (some may be stale)
-  std::size_t dead_ = 0;            // dead entries in front_ (retested by a local query)
+  std::size_t dead_ = 0;            // dead entries in front_
 };
 
 /// The same answer by testing every pair of faces (O(m_a m_b)); the reference for tests and benchmarks.
