@@ -943,8 +943,21 @@ void FrontCollider::separated(int i, int j, double gap, const Eigen::Vector3d& w
     const double length = n.norm();
     if (length > 0.0) {
       for (int k = 0; k < 3; ++k) plane.n[k] = n[k] / length;
-      // The faces of j lie at least gap / |axis| beyond the farthest vertex along the unit normal.
-      plane.offset = farthest_vertex(i, plane.n) + gap / length;
+      const Eigen::Vector3d u(plane.n[0], plane.n[1], plane.n[2]);
+      // The faces of j lie at least gap / |axis| beyond the farthest vertex along the unit normal, and
+      // beyond the near side of j's box (b's boxes and vertices are in b's frame), or of its triangle for
+      // a leaf: the larger of the two leaves the pair the more room.
+      const MeshBvh::Node& nb = b_->node(j);
+      double near;
+      if (nb.face >= 0) {
+        const Eigen::Matrix3Xd& Vb = b_->vertices();
+        const Eigen::Matrix3Xi& Fb = b_->faces();
+        near = std::min(
+            {u.dot(Vb.col(Fb(0, nb.face))), u.dot(Vb.col(Fb(1, nb.face))), u.dot(Vb.col(Fb(2, nb.face)))});
+      } else {
+        near = u.dot(nb.box.To) - (nb.box.axis.transpose() * u).cwiseAbs().dot(nb.box.extent);
+      }
+      plane.offset = std::max(farthest_vertex(i, plane.n) + gap / length, near);
     }
   }
   next_planes_.push_back(plane);
