@@ -686,6 +686,10 @@ constexpr unsigned kNodeMask = (1u << 30) - 1;  // node id bits of FrontCollider
 // fits the node's box to the same vertices on three axes. On the tongue against palate and jaw, 8 / 16 /
 // 64 / 256 / all faces: 1,432 / 1,392 / 1,362 / 1,354 / 1,350 k instructions per step.
 constexpr int kPlaneFaces = 256;
+// A separating plane lies at least at the nearest corner of the faces of b's node when it has at most this
+// many faces, and otherwise at least at the near side of its box. Leaves only / 4 / 16 / 64 faces:
+// 1,185 / 1,174 / 1,161 / 1,156 k instructions per step on the tongue against palate and jaw.
+constexpr int kNearFaces = 16;
 // A query is local when at most 1/kLocalFraction of the vertices moved (and b's pose did not change). The
 // front is compacted before a query when more than 1/kDeadFraction of it is dead.
 constexpr Eigen::Index kLocalFraction = 8;
@@ -945,15 +949,19 @@ void FrontCollider::separated(int i, int j, double gap, const Eigen::Vector3d& w
       for (int k = 0; k < 3; ++k) plane.n[k] = n[k] / length;
       const Eigen::Vector3d u(plane.n[0], plane.n[1], plane.n[2]);
       // The faces of j lie at least gap / |axis| beyond the farthest vertex along the unit normal, and
-      // beyond the near side of j's box (b's boxes and vertices are in b's frame), or of its triangle for
-      // a leaf: the larger of the two leaves the pair the more room.
+      // beyond their nearest corner (b's boxes and vertices are in b's frame; for j with more than
+      // kNearFaces faces, beyond the near side of j's box): the larger of the two leaves the pair the
+      // more room.
       const MeshBvh::Node& nb = b_->node(j);
       double near;
-      if (nb.face >= 0) {
+      if (nb.num_faces <= kNearFaces) {
         const Eigen::Matrix3Xd& Vb = b_->vertices();
         const Eigen::Matrix3Xi& Fb = b_->faces();
-        near = std::min(
-            {u.dot(Vb.col(Fb(0, nb.face))), u.dot(Vb.col(Fb(1, nb.face))), u.dot(Vb.col(Fb(2, nb.face)))});
+        near = kInfinity;
+        for (int q = nb.first_face; q < nb.first_face + nb.num_faces; ++q) {
+          const int f = b_->leaf_order()[q];
+          near = std::min({near, u.dot(Vb.col(Fb(0, f))), u.dot(Vb.col(Fb(1, f))), u.dot(Vb.col(Fb(2, f)))});
+        }
       } else {
         near = u.dot(nb.box.To) - (nb.box.axis.transpose() * u).cwiseAbs().dot(nb.box.extent);
       }
