@@ -867,11 +867,11 @@ void FrontCollider::report_kept_hits(const MeshBvh& a, const MeshBvh& b, bool sa
 }
 
 // Front pair p, beyond its budget (within_budget() is false), is kept while its plane still separates it;
-// otherwise it is tested again. A separated pair that is still separated replaces itself with its new
-// budget and keeps its place and chain. Any other retested pair dies in place (dropped when the front is
-// compacted), and its replacements are appended and linked by append_next(): leaf pairs too, although
-// they replace themselves, so that the pairs tested in every query (those near the contacts) gather at
-// the end of the front and the scan's branch on them is predictable. Replaced in place, they cost 45 %
+// otherwise it is tested again. A separated pair whose retest gives back one pair of the same node of a
+// replaces itself and keeps its place and chain. Any other retested pair dies in place (dropped when the
+// front is compacted), and its replacements are appended and linked by append_next(): leaf pairs too,
+// although they replace themselves, so that the pairs tested in every query (those near the contacts) gather
+// at the end of the front and the scan's branch on them is predictable. Replaced in place, they cost 45 %
 // more mispredicted branches in the benchmark's run (1.11 M against 0.79 M, callgrind's model).
 void FrontCollider::visit(std::size_t p) {
   Entry& e = front_[p];

@@ -250,7 +250,7 @@ TEST(FrontCollider, FacesSlidingAlongTheirSeparatingPlaneKeepTheirPairsUntested)
   if (HasFatalFailure()) return;
   EXPECT_GT(slide.pairs, 0u);
   // The clocks alone test a pair again in every query: 119 tests while sliding. The planes keep them
-  // instead (72 renewals in the 120 sliding queries).
+  // instead, renewed many times over the 120 sliding queries.
   EXPECT_LE(slide.retests, 5);
   EXPECT_GT(slide.renewed_pairs, 50);
 }
