@@ -9,11 +9,12 @@
 
 #include "glossa/fem/element.hpp"
 #include "glossa/fem/materials.hpp"
+#include "tangent_kernel.hpp"
 
 namespace glossa::fem {
 
 namespace {
-constexpr int kMaxNodes = 8;
+constexpr int kMaxNodes = 8;  // also detail::add_point_tangent's element size
 constexpr int kMaxPairs = kMaxNodes * (kMaxNodes - 1) / 2;  // node pairs a < b of one element
 // Element loops run in parallel only for meshes of at least kParallelElements elements: below that a
 // parallel region costs more than it saves, and far more when the cores are busy (threads spin-wait).
@@ -727,8 +728,10 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     MaterialResponse extra;  // (no zero fill and no copy for the usual single layer)
     const Eigen::Matrix3d& P = resp.stress;
     const Matrix9d& C = resp.tangent;
-    Matrix24 kdevT;  // deviatoric tangent, transposed, blocks (b, a) with b ≥ a only
-    if (tangent) kdevT.setZero();
+    // Deviatoric tangent in the kernel's layout (tangent_kernel.hpp): block (a, b), entry (i, c) at
+    // kd[((a·3 + i)·3 + c)·8 + b].
+    alignas(32) double kd[9 * kMaxNodes * kMaxNodes];
+    if (tangent) std::fill(std::begin(kd), std::end(kd), 0.0);
     double energy = 0.0;
     for (int q = 0; q < k.nq; ++q) {
       const Matrix38& g = k.grad[q];
@@ -780,27 +783,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       }
       // Deviatoric (or whole-material) part: f_a += w P ∇_X N_a, K_ab = w Σ_jl ∇N_aj C_(i+3j)(k+3l) ∇N_bl.
       for (int a = 0; a < k.n; ++a) fe.col(a) += wq * P * g.col(a);
-      if (tangent) {
-        // K_(3a+i)(3b+c) = w Σ_jl ∇N_aj C_(i+3j)(c+3l) ∇N_bl, accumulated transposed so that every
-        // operation runs down a contiguous column of 24: U(3b + c, m) = w Σ_l C_m(c+3l) ∇N_bl, i.e.
-        // column m of U is the 3 × n product (row m of C as a 3 × 3 matrix) ∇N; then column 3a + i of
-        // kdevT gains Σ_j ∇N_aj U.col(i + 3j) in the rows of the blocks b ≥ a. Hyperelastic tangents
-        // have major symmetry, so only those blocks are summed and mirrored once per element.
-        const Matrix9d Ct = wq * C.transpose();
-        Eigen::Matrix<double, 3 * kMaxNodes, 9> U;
-        for (int m = 0; m < 9; ++m) {
-          Eigen::Map<Matrix38>(U.col(m).data()).noalias() =
-              Eigen::Map<const Eigen::Matrix3d>(Ct.col(m).data()).lazyProduct(g);
-        }
-        for (int a = 0; a < k.n; ++a) {
-          const int rows = 3 * (k.n - a);
-          for (int i = 0; i < 3; ++i) {
-            kdevT.col(3 * a + i).segment(3 * a, rows) += g(0, a) * U.col(i).segment(3 * a, rows) +
-                                                         g(1, a) * U.col(i + 3).segment(3 * a, rows) +
-                                                         g(2, a) * U.col(i + 6).segment(3 * a, rows);
-          }
-        }
-      }
+      // K_(3a+i)(3b+c) = w Σ_jl ∇N_aj C_(i+3j)(c+3l) ∇N_bl, summed over the points in kd.
+      if (tangent) detail::add_point_tangent(C.data(), wq, g.data(), kd);
       if (vol_p != 0.0 || vol_k != 0.0) {
         for (int a = 0; a < k.n; ++a) fe.col(a) += wJ * vol_p * c.col(a);
         if (tangent) add_volumetric_block(c, k.n, wJ * (vol_k * J + vol_p), wJ * vol_p, ke);
@@ -808,12 +792,17 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     }
     if (w.bad_point[e] >= 0) return false;
     if (tangent && any_point) {
-      // kdevT block (b, a) is the transposed block (a, b) of the tangent.
+      // Hyperelastic tangents have major symmetry: blocks a ≤ b are taken and mirrored, so that the
+      // element matrix is exactly symmetric.
       for (int b = 0; b < k.n; ++b) {
-        ke.block<3, 3>(3 * b, 3 * b) += kdevT.block<3, 3>(3 * b, 3 * b).transpose();
-        for (int a = 0; a < b; ++a) {
-          ke.block<3, 3>(3 * a, 3 * b) += kdevT.block<3, 3>(3 * b, 3 * a).transpose();
-          ke.block<3, 3>(3 * b, 3 * a) += kdevT.block<3, 3>(3 * b, 3 * a);
+        for (int a = 0; a <= b; ++a) {
+          for (int i = 0; i < 3; ++i) {
+            for (int c = 0; c < 3; ++c) {
+              const double v = kd[((a * 3 + i) * 3 + c) * kMaxNodes + b];
+              ke(3 * a + i, 3 * b + c) += v;
+              if (a != b) ke(3 * b + c, 3 * a + i) += v;
+            }
+          }
         }
       }
     }

@@ -1,0 +1,83 @@
+#include "tangent_kernel.hpp"
+
+namespace glossa::fem::detail {
+namespace {
+
+// The element tangent's contraction is most of a Mooney-Rivlin assembly. With the node index b
+// innermost, every operation runs over 8 nodes at once: as vectors of W doubles (GCC vector
+// extensions), 4 where the processor has AVX2 and FMA (x86-64-v3), 2 with baseline SSE2. Eigen is
+// not used here, so no template of it is instantiated for two instruction sets.
+// Vectors of W doubles, loaded and stored at any 8-byte boundary. (A vector_size that depends on a
+// template parameter is not honoured by GCC 12, hence the specialisations.)
+template <int W>
+struct Vector;
+template <>
+struct Vector<2> {
+  using type = double __attribute__((vector_size(16), aligned(8)));
+};
+template <>
+struct Vector<4> {
+  using type = double __attribute__((vector_size(32), aligned(8)));
+};
+
+template <int W>
+inline __attribute__((always_inline)) void contract(const double* __restrict C, double w,
+                                                    const double* __restrict g, double* __restrict kd) {
+  using Vec = typename Vector<W>::type;
+  static_assert(sizeof(Vec) == 8 * W);
+  constexpr int H = 8 / W;  // vectors per run of 8 nodes
+  Vec gt[3][H];             // gt[l][h] = g(l, b) for the nodes b of vector h
+  for (int l = 0; l < 3; ++l) {
+    for (int h = 0; h < H; ++h) {
+      double lanes[W];
+      for (int s = 0; s < W; ++s) lanes[s] = g[l + 3 * (W * h + s)];
+      __builtin_memcpy(&gt[l][h], lanes, sizeof(Vec));
+    }
+  }
+  Vec U[3][9][H];  // U[c][m] = w Σ_l C(m, c + 3l) g(l, ·)
+  for (int c = 0; c < 3; ++c) {
+    for (int m = 0; m < 9; ++m) {
+      const double c0 = w * C[m + 9 * c];
+      const double c1 = w * C[m + 9 * (c + 3)];
+      const double c2 = w * C[m + 9 * (c + 6)];
+      for (int h = 0; h < H; ++h) U[c][m][h] = c0 * gt[0][h] + c1 * gt[1][h] + c2 * gt[2][h];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int c = 0; c < 3; ++c) {
+      for (int a = 0; a < 8; ++a) {
+        const double g0 = g[3 * a];
+        const double g1 = g[3 * a + 1];
+        const double g2 = g[3 * a + 2];
+        Vec* row = reinterpret_cast<Vec*>(kd + ((a * 3 + i) * 3 + c) * 8);
+        for (int h = 0; h < H; ++h) row[h] += g0 * U[c][i][h] + g1 * U[c][i + 3][h] + g2 * U[c][i + 6][h];
+      }
+    }
+  }
+}
+
+// Two versions under one name (GCC's function multiversioning on x86-64 Linux): the call below goes
+// through a resolver that picks the AVX2 one, once, where the processor has it. Other compilers and
+// targets build the baseline one only.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target("arch=x86-64-v3"))) void contract_for_cpu(const double* C, double w, const double* g,
+                                                                double* kd) {
+  contract<4>(C, w, g, kd);
+}
+__attribute__((target("default")))
+#endif
+void contract_for_cpu(const double* C, double w, const double* g, double* kd) {
+  contract<2>(C, w, g, kd);
+}
+
+}  // namespace
+
+void add_point_tangent(const double* C, double w, const double* g, double* kd) {
+  contract_for_cpu(C, w, g, kd);
+}
+
+void add_point_tangent_baseline(const double* C, double w, const double* g, double* kd) {
+  contract<2>(C, w, g, kd);
+}
+
+}  // namespace glossa::fem::detail
