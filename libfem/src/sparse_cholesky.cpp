@@ -192,10 +192,14 @@ class SerialOpenMpScope {
   int saved_ = -1;
 };
 
-// The best of CHOLMOD's orderings of the node graph of A expanded to its DOFs (node k's DOFs in
-// consecutive positions), or empty when A's pattern is not made of 3 × 3 blocks. On the 946-node
-// tongue the whole analysis then takes 30–40 ms instead of 70 ms, and the factor needs the same
-// 1.09e8 flops.
+// The better of two orderings of the node graph of A expanded to its DOFs (node k's DOFs in
+// consecutive positions), or empty when A's pattern is not made of 3 × 3 blocks: AMD, and CHOLMOD's
+// nested dissection with leaves of at most 4 nodes and no constrained minimum degree on them. Of the
+// nine methods CHOLMOD can try, that nested dissection has the least fill on the 946-node tongue
+// (1.09e8 flops per factorisation, METIS 1.15e8, AMD 2.4e8), and AMD often wins on small meshes. The
+// other seven would save at most 12 % of the flops on the meshes of our tests (on one of 578 nodes),
+// and trying them is two thirds of the analysis: 11 ms for these two on the tongue, 29 ms for all nine
+// (70 ms for all nine on the DOF graph).
 std::vector<int> node_ordering(const Eigen::SparseMatrix<double>& A) {
   std::vector<int> colptr, rows;
   if (!node_graph(A, colptr, rows)) return {};
@@ -206,7 +210,11 @@ std::vector<int> node_ordering(const Eigen::SparseMatrix<double>& A) {
   c.print = 0;
   c.error_handler = nullptr;
   c.supernodal = CHOLMOD_SIMPLICIAL;  // only the ordering is wanted
-  c.nmethods = CHOLMOD_MAXMETHODS;
+  c.nmethods = 2;
+  c.method[0].ordering = CHOLMOD_AMD;
+  c.method[1].ordering = CHOLMOD_NESDIS;
+  c.method[1].nd_small = 4;
+  c.method[1].nd_camd = 0;
   cholmod_factor* L = cholmod_analyze(&g, &c);
   std::vector<int> perm;
   if (L != nullptr) {
