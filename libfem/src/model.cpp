@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -14,12 +15,14 @@
 namespace glossa::fem {
 
 namespace {
-constexpr int kMaxNodes = 8;  // also detail::add_point_tangent's element size
+constexpr int kMaxNodes = 8;                                // also detail::add_point_tangent's element size
 constexpr int kMaxPairs = kMaxNodes * (kMaxNodes - 1) / 2;  // node pairs a < b of one element
 // Element loops run in parallel only for meshes of at least kParallelElements elements: below that a
 // parallel region costs more than it saves, and far more when the cores are busy (threads spin-wait).
 constexpr int kParallelElements = 128;
 constexpr int kMaxPoints = 8;
+// Entries of an element matrix in the layout of tangent_kernel.hpp.
+constexpr int kElementLayout = 9 * kMaxNodes * kMaxNodes;
 using Matrix38 = Eigen::Matrix<double, 3, kMaxNodes>;
 using Matrix24 = Eigen::Matrix<double, 3 * kMaxNodes, 3 * kMaxNodes>;
 using Vector24 = Eigen::Matrix<double, 3 * kMaxNodes, 1>;
@@ -113,8 +116,15 @@ struct FemModel::ElementKinematics {
 };
 
 struct FemModel::RestStiffness {
-  Matrix24 k0 = Matrix24::Zero();  // small-strain stiffness at the rest configuration [N/m]
+  // Small-strain stiffness at the rest configuration [N/m], in the element layout of
+  // tangent_kernel.hpp: K₀(3a + i, 3b + c) at k0[((a·3 + i)·3 + c)·8 + b].
+  alignas(32) std::array<double, kElementLayout> k0{};
 };
+
+namespace {
+// K(3a + i, 3b + c) of a matrix in the element layout.
+constexpr int layout_index(int a, int i, int b, int c) { return ((a * 3 + i) * 3 + c) * kMaxNodes + b; }
+}  // namespace
 
 struct FemModel::Workspace {
   std::vector<double> energy;
@@ -320,8 +330,7 @@ void FemModel::set_layer_formulation(int layer, ElementFormulation formulation) 
   L.rest_stiffness.resize(L.elements.size());
   for (std::size_t i = 0; i < L.elements.size(); ++i) {
     const ElementKinematics& k = kin_[L.elements[i]];
-    Matrix24& K0 = L.rest_stiffness[i].k0;
-    K0.setZero();
+    Matrix24 K0 = Matrix24::Zero();
     // K_ab = Σ_q w_q (μ (∇N_a·∇N_b) I + μ ∇N_b ∇N_aᵀ + λ ∇N_a ∇N_bᵀ): the linear-elastic tangent.
     for (int q = 0; q < k.nq; ++q) {
       const Matrix38& g = k.grad[q];
@@ -332,6 +341,14 @@ void FemModel::set_layer_formulation(int layer, ElementFormulation formulation) 
               mu * g.col(b) * g.col(a).transpose() + lambda * g.col(a) * g.col(b).transpose();
           block.diagonal().array() += mu * g.col(a).dot(g.col(b));
           K0.block<3, 3>(3 * a, 3 * b) += w * block;
+        }
+      }
+    }
+    auto& out = L.rest_stiffness[i].k0;
+    for (int a = 0; a < kMaxNodes; ++a) {
+      for (int b = 0; b < kMaxNodes; ++b) {
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) out[layout_index(a, r, b, c)] = K0(3 * a + r, 3 * b + c);
         }
       }
     }
@@ -698,12 +715,15 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
   const bool tangent = K != nullptr;
   const bool mean = volume_integration_ == VolumeIntegration::kMeanDilatation;
 
-  // Element e's internal force fe (3 × n) and tangent ke; false when it contributes nothing (no layer
-  // of interest, or an inverted integration point, recorded in w.bad_point).
-  auto element = [&](int e, Matrix38& fe, Matrix24& ke, double& energy_out) -> bool {
+  // Element e's internal force fe (3 × n) and tangent, false when it contributes nothing (no layer of
+  // interest, or an inverted integration point, recorded in w.bad_point). The tangent is kd, the
+  // material tangent of the points and the rotated K₀ of a corotated element in the element layout of
+  // tangent_kernel.hpp (see layout_index), plus ke (the volumetric and mean-dilatation terms) where
+  // ke_used.
+  auto element = [&](int e, Matrix38& fe, Matrix24& ke, double* kd, bool& ke_used,
+                     double& energy_out) -> bool {
     const ElementKinematics& k = kin_[e];
     fe.setZero();
-    if (tangent) ke.setZero();
     w.bad_point[e] = -1;
     w.bad_det[e] = 1.0;
     const int begin = elem_layer_begin_[e];
@@ -716,6 +736,9 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       (layers_[l].formulation == ElementFormulation::kPointwise ? any_point : any_element) = true;
     }
     if (!any_point && !any_element) return false;
+    ke_used = tangent && any_point;
+    if (ke_used) ke.setZero();
+    if (tangent) std::fill(kd, kd + kElementLayout, 0.0);
 
     // F = I + Σ u_a ∇N_aᵀ from displacements, not positions: avoids the cancellation of x ∇N ≈ I that
     // would put a round-off floor of ε |x| / h_e on the strains of small, stiff or far-off meshes.
@@ -728,10 +751,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     MaterialResponse extra;  // (no zero fill and no copy for the usual single layer)
     const Eigen::Matrix3d& P = resp.stress;
     const Matrix9d& C = resp.tangent;
-    // Deviatoric tangent in the kernel's layout (tangent_kernel.hpp): block (a, b), entry (i, c) at
-    // kd[((a·3 + i)·3 + c)·8 + b].
-    alignas(32) double kd[9 * kMaxNodes * kMaxNodes];
-    if (tangent) std::fill(std::begin(kd), std::end(kd), 0.0);
     double energy = 0.0;
     for (int q = 0; q < k.nq; ++q) {
       const Matrix38& g = k.grad[q];
@@ -791,21 +810,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       }
     }
     if (w.bad_point[e] >= 0) return false;
-    if (tangent && any_point) {
-      // Hyperelastic tangents have major symmetry: blocks a ≤ b are taken and mirrored, so that the
-      // element matrix is exactly symmetric.
-      for (int b = 0; b < k.n; ++b) {
-        for (int a = 0; a <= b; ++a) {
-          for (int i = 0; i < 3; ++i) {
-            for (int c = 0; c < 3; ++c) {
-              const double v = kd[((a * 3 + i) * 3 + c) * kMaxNodes + b];
-              ke(3 * a + i, 3 * b + c) += v;
-              if (a != b) ke(3 * b + c, 3 * a + i) += v;
-            }
-          }
-        }
-      }
-    }
     if (mean && k.split_volume) {
       const double theta = v_cur / k.volume;
       double p = 0.0;
@@ -851,43 +855,50 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
             (Rt - Eigen::Matrix3d::Identity()) * (mesh_.nodes.col(k.nodes[a]) - Xc) + Rt * (ue.col(a) - uc);
       }
       // Several corotated layers on one element share R: sum their scaled K₀ once.
-      const Matrix24* K0 = nullptr;
+      const double* K0 = nullptr;
       double scale = 0.0;
       int count = 0;
-      Matrix24 sum;
+      alignas(32) std::array<double, kElementLayout> sum;
       for (int s = begin; s < end; ++s) {
         const int l = elem_layer_entries_[2 * s];
         if ((only_layer >= 0 && l != only_layer) || layers_[l].formulation == ElementFormulation::kPointwise)
           continue;
         const int idx = elem_layer_entries_[2 * s + 1];
         const double sl = layers_[l].points[idx].stiffening * stiffening_[e];
-        const Matrix24& Kl = layers_[l].rest_stiffness[idx].k0;
+        const auto& Kl = layers_[l].rest_stiffness[idx].k0;
         if (count == 0) {
-          K0 = &Kl;
+          K0 = Kl.data();
           scale = sl;
         } else {
-          if (count == 1) sum = scale * *K0;
-          sum += sl * Kl;
-          K0 = &sum;
+          if (count == 1) {
+            for (std::size_t r = 0; r < sum.size(); ++r) sum[r] = scale * K0[r];
+          }
+          for (std::size_t r = 0; r < sum.size(); ++r) sum[r] += sl * Kl[r];
+          K0 = sum.data();
           scale = 1.0;
         }
         ++count;
       }
-      const Vector24 g = scale * (*K0 * up);
-      energy += 0.5 * up.dot(g);
-      for (int a = 0; a < k.n; ++a) fe.col(a) += R * g.segment<3>(3 * a);
-      if (tangent) {
-        // K_ab = R K₀_ab Rᵀ; K₀ is symmetric, so the blocks a < b are mirrored (half the products, and
-        // the element matrix is exactly symmetric).
-        const Eigen::Matrix3d sR = scale * R;
-        for (int b = 0; b < k.n; ++b) {
-          for (int a = 0; a <= b; ++a) {
-            const Eigen::Matrix3d block = sR.lazyProduct(K0->block<3, 3>(3 * a, 3 * b)).lazyProduct(Rt);
-            ke.block<3, 3>(3 * a, 3 * b) += block;
-            if (a != b) ke.block<3, 3>(3 * b, 3 * a) += block.transpose();
+      // g = scale K₀ u', the rows of K₀ in its layout against u' by component (upc[c][b] = u'(3b + c)).
+      double upc[3][kMaxNodes];
+      for (int b = 0; b < kMaxNodes; ++b) {
+        for (int c = 0; c < 3; ++c) upc[c][b] = up(3 * b + c);
+      }
+      Vector24 g;
+      for (int a = 0; a < kMaxNodes; ++a) {
+        for (int i = 0; i < 3; ++i) {
+          double t = 0.0;
+          for (int c = 0; c < 3; ++c) {
+            const double* row = K0 + layout_index(a, i, 0, c);
+            for (int b = 0; b < kMaxNodes; ++b) t += row[b] * upc[c][b];
           }
+          g(3 * a + i) = scale * t;
         }
       }
+      energy += 0.5 * up.dot(g);
+      for (int a = 0; a < k.n; ++a) fe.col(a) += R * g.segment<3>(3 * a);
+      // K = Rb K₀ Rbᵀ, Rb = diag(R, …, R).
+      if (tangent) detail::add_rotated_stiffness(R.data(), K0, scale, kd);
     }
     energy_out = energy;
     return true;
@@ -921,6 +932,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     }
     Matrix38 fe;
     Matrix24 ke;
+    alignas(32) std::array<double, kElementLayout> kd;
     for (int c = 0; c < colours; ++c) {
 #ifdef _OPENMP
 #pragma omp for schedule(static)
@@ -928,9 +940,10 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       for (int i = w.colour_begin[c]; i < w.colour_begin[c + 1]; ++i) {
         const int e = w.colour_elements[i];
         bool active = false;
+        bool ke_used = false;
         try {
           w.energy[e] = 0.0;
-          active = element(e, fe, ke, w.energy[e]);
+          active = element(e, fe, ke, kd.data(), ke_used, w.energy[e]);
         } catch (...) {
           // Exceptions cannot leave an OpenMP region: keep the first per element, rethrow after the loop.
           w.errors[e] = std::current_exception();
@@ -939,12 +952,18 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         const ElementKinematics& k = kin_[e];
         for (int a = 0; a < k.n; ++a) f.col(k.nodes[a]) -= fe.col(a);
         if (!tangent) continue;
+        // The material and rotated rest tangents have major symmetry: block (a, b) of kd is taken for
+        // a ≤ b and the transposed block (b, a) for a > b, so the element matrix is exactly symmetric.
         const auto& offsets = w.offsets[e];
         for (int b = 0; b < k.n; ++b) {
           for (int a = 0; a < k.n; ++a) {
             for (int cc = 0; cc < 3; ++cc) {
               double* dst = values + offsets[(a * k.n + b) * 3 + cc];
-              for (int r = 0; r < 3; ++r) dst[r] += ke(3 * a + r, 3 * b + cc);
+              for (int r = 0; r < 3; ++r) {
+                double v = a <= b ? kd[layout_index(a, r, b, cc)] : kd[layout_index(b, cc, a, r)];
+                if (ke_used) v += ke(3 * a + r, 3 * b + cc);
+                dst[r] += v;
+              }
             }
           }
         }

@@ -3,7 +3,8 @@
 namespace glossa::fem::detail {
 namespace {
 
-// The element tangent's contraction is most of a Mooney-Rivlin assembly. With the node index b
+// The element tangent's contraction is most of a Mooney-Rivlin assembly, the rotation of K₀ most of a
+// corotated one. With the node index b
 // innermost, every operation runs over 8 nodes at once: as vectors of W doubles (GCC vector
 // extensions), 4 where the processor has AVX2 and FMA (x86-64-v3), 2 with baseline SSE2. Eigen is
 // not used here, so no template of it is instantiated for two instruction sets.
@@ -56,7 +57,39 @@ inline __attribute__((always_inline)) void contract(const double* __restrict C, 
   }
 }
 
-// Two versions under one name (GCC's function multiversioning on x86-64 Linux): the call below goes
+// kd += s Rb K0 Rbᵀ with Rb = diag(R, …, R), both in the element layout: right-multiplying by Rbᵀ mixes
+// the column index c of a block, left-multiplying by Rb its row index i, so both run over 8-vectors
+// of b.
+template <int W>
+inline __attribute__((always_inline)) void rotate(const double* __restrict R, const double* __restrict K0,
+                                                  double s, double* __restrict kd) {
+  using Vec = typename Vector<W>::type;
+  constexpr int H = 8 / W;
+  for (int a = 0; a < 8; ++a) {
+    Vec T[3][3][H];  // T[i][c] = Σ_k R(c, k) K0[a][i][k]: the rows of node a times Rbᵀ
+    const Vec* k0 = reinterpret_cast<const Vec*>(K0 + a * 72);
+    for (int i = 0; i < 3; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        for (int h = 0; h < H; ++h) {
+          T[i][c][h] = R[c] * k0[(3 * i) * H + h] + R[c + 3] * k0[(3 * i + 1) * H + h] +
+                       R[c + 6] * k0[(3 * i + 2) * H + h];
+        }
+      }
+    }
+    Vec* out = reinterpret_cast<Vec*>(kd + a * 72);
+    for (int i = 0; i < 3; ++i) {
+      const double r0 = s * R[i];
+      const double r1 = s * R[i + 3];
+      const double r2 = s * R[i + 6];
+      for (int c = 0; c < 3; ++c) {
+        for (int h = 0; h < H; ++h)
+          out[(3 * i + c) * H + h] += r0 * T[0][c][h] + r1 * T[1][c][h] + r2 * T[2][c][h];
+      }
+    }
+  }
+}
+
+// Two versions under one name (GCC's function multiversioning on x86-64 Linux): the calls below go
 // through a resolver that picks the AVX2 one, once, where the processor has it. Other compilers and
 // targets build the baseline one only.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
@@ -70,6 +103,17 @@ void contract_for_cpu(const double* C, double w, const double* g, double* kd) {
   contract<2>(C, w, g, kd);
 }
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target("arch=x86-64-v3"))) void rotate_for_cpu(const double* R, const double* K0, double s,
+                                                              double* kd) {
+  rotate<4>(R, K0, s, kd);
+}
+__attribute__((target("default")))
+#endif
+void rotate_for_cpu(const double* R, const double* K0, double s, double* kd) {
+  rotate<2>(R, K0, s, kd);
+}
+
 }  // namespace
 
 void add_point_tangent(const double* C, double w, const double* g, double* kd) {
@@ -78,6 +122,14 @@ void add_point_tangent(const double* C, double w, const double* g, double* kd) {
 
 void add_point_tangent_baseline(const double* C, double w, const double* g, double* kd) {
   contract<2>(C, w, g, kd);
+}
+
+void add_rotated_stiffness(const double* R, const double* K0, double s, double* kd) {
+  rotate_for_cpu(R, K0, s, kd);
+}
+
+void add_rotated_stiffness_baseline(const double* R, const double* K0, double s, double* kd) {
+  rotate<2>(R, K0, s, kd);
 }
 
 }  // namespace glossa::fem::detail

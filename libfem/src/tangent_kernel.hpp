@@ -1,19 +1,26 @@
 #pragma once
 
-// The innermost loop of the hyperelastic element tangent, on plain arrays so that it can be compiled
-// for wider vector units than the rest of the library (see tangent_kernel.cpp).
+// The innermost loops of the element tangents, on plain arrays so that they can be compiled for wider
+// vector units than the rest of the library (see tangent_kernel.cpp). Element matrices of up to 8
+// nodes are held in one layout: block (a, b), entry (i, c), i.e. K(3a + i, 3b + c), at
+// kd[((a·3 + i)·3 + c)·8 + b], with the node index b fastest.
 
 namespace glossa::fem::detail {
 
-// Adds one integration point's material tangent to an element's, for elements of up to 8 nodes:
-//   kd[((a·3 + i)·3 + c)·8 + b] += w Σ_jl g(j, a) C(i + 3j, c + 3l) g(l, b),
-// i.e. block (a, b) of K, entry (i, c). C is the 9 × 9 tangent ∂P/∂F (column-major, index i + 3j for
+// Adds one integration point's material tangent to an element's:
+//   kd[((a·3 + i)·3 + c)·8 + b] += w Σ_jl g(j, a) C(i + 3j, c + 3l) g(l, b).
+// C is the 9 × 9 tangent ∂P/∂F (column-major, index i + 3j for
 // P_ij and F_ij), g the 3 × 8 reference gradients (column-major, zero beyond the element's nodes), w the
 // point's weight. The node index b runs fastest: the loops are over 8-vectors whatever the element.
 void add_point_tangent(const double* C, double w, const double* g, double* kd);
 
-// The baseline (SSE2) version of the same, which add_point_tangent runs on processors without AVX2:
-// for the test that both versions give the same sums.
+// Adds s Rb K0 Rbᵀ to kd (Rb = diag(R, …, R), R a 3 × 3 rotation, column-major), with K0 in kd's layout:
+// the rotated rest stiffness of a corotated element.
+void add_rotated_stiffness(const double* R, const double* K0, double s, double* kd);
+
+// The baseline (SSE2) versions of the two, which run on processors without AVX2: for the test that
+// both versions give the same sums.
 void add_point_tangent_baseline(const double* C, double w, const double* g, double* kd);
+void add_rotated_stiffness_baseline(const double* R, const double* K0, double s, double* kd);
 
 }  // namespace glossa::fem::detail
