@@ -665,26 +665,35 @@ void FemModel::rebuild_pattern() {
 
 namespace {
 
-// Adds w·(α c cᵀ − β blockᵀ(c cᵀ)) to K, c the spatial gradients (3 × n) flattened node-major:
-// the volumetric stiffness U''J² ∇N_a ∇N_bᵀ + U'J (∇N_a ∇N_bᵀ − ∇N_b ∇N_aᵀ) (from ∂²J/∂x∂x).
-void add_volumetric_block(const Matrix38& c, int n, double alpha, double beta, Matrix24& K) {
-  for (int a = 0; a < n; ++a) {
-    for (int b = 0; b < n; ++b) {
-      const Eigen::Matrix3d G = c.col(a) * c.col(b).transpose();
-      K.block<3, 3>(3 * a, 3 * b) += alpha * G - beta * G.transpose();
+// Adds α u(i, a) v(c, b) to K(3a + i, 3b + c) (swapped: α u(c, a) v(i, b)) of an element matrix in the
+// element layout; u and v are 3 × 8, zero beyond the element's nodes.
+void add_outer(const Matrix38& u, const Matrix38& v, double alpha, bool swapped, double* kd) {
+  double vt[3][kMaxNodes];  // vt[c][b] = v(c, b): the node index fastest, as in the layout
+  for (int b = 0; b < kMaxNodes; ++b) {
+    for (int c = 0; c < 3; ++c) vt[c][b] = v(c, b);
+  }
+  for (int a = 0; a < kMaxNodes; ++a) {
+    for (int i = 0; i < 3; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const double ua = alpha * (swapped ? u(c, a) : u(i, a));
+        const double* vb = vt[swapped ? i : c];
+        double* row = kd + layout_index(a, i, 0, c);
+        for (int b = 0; b < kMaxNodes; ++b) row[b] += ua * vb[b];
+      }
     }
   }
 }
 
-// Adds p ∂²v/∂x∂x = p Σ_q w J (c_a c_bᵀ − c_b c_aᵀ) to the 3×3 blocks (a, b) of K: the geometric part
-// U'(θ) ∂²v of the mean-dilatation stiffness (c the spatial gradients, w the reference weights). Each block
-// is skew, u vᵀ − v uᵀ = [v × u]ₓ, and (M u) × (M v) = cof(M) (u × v) with cof(F⁻ᵀ) = F / J turns
-// w J c_b × c_a into w F (∇N_b × ∇N_a): with F = I + u ∇Nᵀ the skew vector s_ab of a pair is linear in the
-// displacements u (3 × n), s_ab = hess0_ab + u hess1_ab, both summed over the points once at construction.
-// Block (b, a) is −[s_ab]ₓ and the diagonal blocks vanish.
+// Adds p ∂²v/∂x∂x = p Σ_q w J (c_a c_bᵀ − c_b c_aᵀ) to the blocks (a, b), a < b, of an element matrix
+// in the element layout: the geometric part U'(θ) ∂²v of the mean-dilatation stiffness (c the spatial
+// gradients, w the reference weights). Each block is skew, u vᵀ − v uᵀ = [v × u]ₓ, and
+// (M u) × (M v) = cof(M) (u × v) with cof(F⁻ᵀ) = F / J turns w J c_b × c_a into w F (∇N_b × ∇N_a): with
+// F = I + u ∇Nᵀ the skew vector s_ab of a pair is linear in the displacements u (3 × n),
+// s_ab = hess0_ab + u hess1_ab, both summed over the points once at construction. Block (b, a) is
+// −[s_ab]ₓ, the transpose, which the scatter takes from block (a, b); the diagonal blocks vanish.
 void add_dilatation_geometric_blocks(const Eigen::Matrix<double, 3, kMaxPairs>& hess0,
                                      const Eigen::Matrix<double, kMaxNodes, kMaxPairs>& hess1,
-                                     const Matrix38& u, int n, double p, Matrix24& K) {
+                                     const Matrix38& u, int n, double p, double* kd) {
   Eigen::Matrix<double, 3, kMaxPairs> s = hess0;
   s.noalias() += u.lazyProduct(hess1);
   s *= p;
@@ -692,10 +701,12 @@ void add_dilatation_geometric_blocks(const Eigen::Matrix<double, 3, kMaxPairs>& 
   for (int b = 1; b < n; ++b) {
     for (int a = 0; a < b; ++a, ++pair) {
       const Eigen::Vector3d v = s.col(pair);
-      Eigen::Matrix3d skew;
-      skew << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-      K.block<3, 3>(3 * a, 3 * b) += skew;
-      K.block<3, 3>(3 * b, 3 * a) -= skew;
+      kd[layout_index(a, 0, b, 1)] -= v.z();
+      kd[layout_index(a, 0, b, 2)] += v.y();
+      kd[layout_index(a, 1, b, 0)] += v.z();
+      kd[layout_index(a, 1, b, 2)] -= v.x();
+      kd[layout_index(a, 2, b, 0)] -= v.y();
+      kd[layout_index(a, 2, b, 1)] += v.x();
     }
   }
 }
@@ -715,13 +726,10 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
   const bool tangent = K != nullptr;
   const bool mean = volume_integration_ == VolumeIntegration::kMeanDilatation;
 
-  // Element e's internal force fe (3 × n) and tangent, false when it contributes nothing (no layer of
-  // interest, or an inverted integration point, recorded in w.bad_point). The tangent is kd, the
-  // material tangent of the points and the rotated K₀ of a corotated element in the element layout of
-  // tangent_kernel.hpp (see layout_index), plus ke (the volumetric and mean-dilatation terms) where
-  // ke_used.
-  auto element = [&](int e, Matrix38& fe, Matrix24& ke, double* kd, bool& ke_used,
-                     double& energy_out) -> bool {
+  // Element e's internal force fe (3 × n) and tangent kd (in the element layout of tangent_kernel.hpp,
+  // see layout_index); false when it contributes nothing (no layer of interest, or an inverted
+  // integration point, recorded in w.bad_point).
+  auto element = [&](int e, Matrix38& fe, double* kd, double& energy_out) -> bool {
     const ElementKinematics& k = kin_[e];
     fe.setZero();
     w.bad_point[e] = -1;
@@ -736,8 +744,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       (layers_[l].formulation == ElementFormulation::kPointwise ? any_point : any_element) = true;
     }
     if (!any_point && !any_element) return false;
-    ke_used = tangent && any_point;
-    if (ke_used) ke.setZero();
     if (tangent) std::fill(kd, kd + kElementLayout, 0.0);
 
     // F = I + Σ u_a ∇N_aᵀ from displacements, not positions: avoids the cancellation of x ∇N ≈ I that
@@ -806,7 +812,11 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       if (tangent) detail::add_point_tangent(C.data(), wq, g.data(), kd);
       if (vol_p != 0.0 || vol_k != 0.0) {
         for (int a = 0; a < k.n; ++a) fe.col(a) += wJ * vol_p * c.col(a);
-        if (tangent) add_volumetric_block(c, k.n, wJ * (vol_k * J + vol_p), wJ * vol_p, ke);
+        if (tangent) {
+          // The volumetric stiffness U''J² ∇N_a ∇N_bᵀ + U'J (∇N_a ∇N_bᵀ − ∇N_b ∇N_aᵀ) (from ∂²J/∂x∂x).
+          add_outer(c, c, wJ * (vol_k * J + vol_p), false, kd);
+          add_outer(c, c, -wJ * vol_p, true, kd);
+        }
       }
     }
     if (w.bad_point[e] >= 0) return false;
@@ -828,10 +838,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         fe.leftCols(k.n) += p * dv.leftCols(k.n);
         if (tangent) {
           // K = U''/V ∂v ∂vᵀ + U' ∂²v, with ∂²v = Σ_q wJ (c_a c_bᵀ − c_b c_aᵀ).
-          add_dilatation_geometric_blocks(k.hess0, k.hess1, ue, k.n, p, ke);
-          // dv is zero beyond the element's nodes, so the fixed-size outer product is exact.
-          const Eigen::Map<const Vector24> dvv(dv.data());
-          ke.noalias() += ((kk / k.volume) * dvv) * dvv.transpose();
+          add_dilatation_geometric_blocks(k.hess0, k.hess1, ue, k.n, p, kd);
+          add_outer(dv, dv, kk / k.volume, false, kd);
         }
       }
     }
@@ -904,7 +912,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
     return true;
   };
 
-  // One parallel loop per element colour: an element computes fe, ke into thread-local storage (hot in
+  // One parallel loop per element colour: an element computes fe, kd into thread-local storage (hot in
   // cache) and adds them into f and K itself; elements of one colour share no node, so no two threads
   // write the same entry, and each entry is summed colour by colour in a fixed order whatever the number
   // of threads. One barrier per colour.
@@ -931,7 +939,6 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       }
     }
     Matrix38 fe;
-    Matrix24 ke;
     alignas(32) std::array<double, kElementLayout> kd;
     for (int c = 0; c < colours; ++c) {
 #ifdef _OPENMP
@@ -940,10 +947,9 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       for (int i = w.colour_begin[c]; i < w.colour_begin[c + 1]; ++i) {
         const int e = w.colour_elements[i];
         bool active = false;
-        bool ke_used = false;
         try {
           w.energy[e] = 0.0;
-          active = element(e, fe, ke, kd.data(), ke_used, w.energy[e]);
+          active = element(e, fe, kd.data(), w.energy[e]);
         } catch (...) {
           // Exceptions cannot leave an OpenMP region: keep the first per element, rethrow after the loop.
           w.errors[e] = std::current_exception();
@@ -952,17 +958,16 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         const ElementKinematics& k = kin_[e];
         for (int a = 0; a < k.n; ++a) f.col(k.nodes[a]) -= fe.col(a);
         if (!tangent) continue;
-        // The material and rotated rest tangents have major symmetry: block (a, b) of kd is taken for
-        // a ≤ b and the transposed block (b, a) for a > b, so the element matrix is exactly symmetric.
+        // Every part of the element tangent is symmetric: block (a, b) of kd is taken for a ≤ b and its
+        // transpose for a > b, so the element matrix is exactly symmetric (and the parts that are summed
+        // per pair, like the geometric blocks, are written for a < b only).
         const auto& offsets = w.offsets[e];
         for (int b = 0; b < k.n; ++b) {
           for (int a = 0; a < k.n; ++a) {
             for (int cc = 0; cc < 3; ++cc) {
               double* dst = values + offsets[(a * k.n + b) * 3 + cc];
               for (int r = 0; r < 3; ++r) {
-                double v = a <= b ? kd[layout_index(a, r, b, cc)] : kd[layout_index(b, cc, a, r)];
-                if (ke_used) v += ke(3 * a + r, 3 * b + cc);
-                dst[r] += v;
+                dst[r] += a <= b ? kd[layout_index(a, r, b, cc)] : kd[layout_index(b, cc, a, r)];
               }
             }
           }
