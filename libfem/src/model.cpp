@@ -665,25 +665,6 @@ void FemModel::rebuild_pattern() {
 
 namespace {
 
-// Adds α u(i, a) v(c, b) to K(3a + i, 3b + c) (swapped: α u(c, a) v(i, b)) of an element matrix in the
-// element layout; u and v are 3 × 8, zero beyond the element's nodes.
-void add_outer(const Matrix38& u, const Matrix38& v, double alpha, bool swapped, double* kd) {
-  double vt[3][kMaxNodes];  // vt[c][b] = v(c, b): the node index fastest, as in the layout
-  for (int b = 0; b < kMaxNodes; ++b) {
-    for (int c = 0; c < 3; ++c) vt[c][b] = v(c, b);
-  }
-  for (int a = 0; a < kMaxNodes; ++a) {
-    for (int i = 0; i < 3; ++i) {
-      for (int c = 0; c < 3; ++c) {
-        const double ua = alpha * (swapped ? u(c, a) : u(i, a));
-        const double* vb = vt[swapped ? i : c];
-        double* row = kd + layout_index(a, i, 0, c);
-        for (int b = 0; b < kMaxNodes; ++b) row[b] += ua * vb[b];
-      }
-    }
-  }
-}
-
 // Adds p ∂²v/∂x∂x = p Σ_q w J (c_a c_bᵀ − c_b c_aᵀ) to the blocks (a, b), a < b, of an element matrix
 // in the element layout: the geometric part U'(θ) ∂²v of the mean-dilatation stiffness (c the spatial
 // gradients, w the reference weights). Each block is skew, u vᵀ − v uᵀ = [v × u]ₓ, and
@@ -814,8 +795,8 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         for (int a = 0; a < k.n; ++a) fe.col(a) += wJ * vol_p * c.col(a);
         if (tangent) {
           // The volumetric stiffness U''J² ∇N_a ∇N_bᵀ + U'J (∇N_a ∇N_bᵀ − ∇N_b ∇N_aᵀ) (from ∂²J/∂x∂x).
-          add_outer(c, c, wJ * (vol_k * J + vol_p), false, kd);
-          add_outer(c, c, -wJ * vol_p, true, kd);
+          detail::add_outer_product(c.data(), c.data(), wJ * (vol_k * J + vol_p), false, kd);
+          detail::add_outer_product(c.data(), c.data(), -wJ * vol_p, true, kd);
         }
       }
     }
@@ -839,7 +820,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         if (tangent) {
           // K = U''/V ∂v ∂vᵀ + U' ∂²v, with ∂²v = Σ_q wJ (c_a c_bᵀ − c_b c_aᵀ).
           add_dilatation_geometric_blocks(k.hess0, k.hess1, ue, k.n, p, kd);
-          add_outer(dv, dv, kk / k.volume, false, kd);
+          detail::add_outer_product(dv.data(), dv.data(), kk / k.volume, false, kd);
         }
       }
     }

@@ -4,7 +4,7 @@ namespace glossa::fem::detail {
 namespace {
 
 // The element tangent's contraction is most of a Mooney-Rivlin assembly, the rotation of K₀ most of a
-// corotated one. With the node index b
+// corotated one; the outer products are the volumetric terms. With the node index b
 // innermost, every operation runs over 8 nodes at once: as vectors of W doubles (GCC vector
 // extensions), 4 where the processor has AVX2 and FMA (x86-64-v3), 2 with baseline SSE2. Eigen is
 // not used here, so no template of it is instantiated for two instruction sets.
@@ -89,6 +89,32 @@ inline __attribute__((always_inline)) void rotate(const double* __restrict R, co
   }
 }
 
+// kd += α u(i, a) v(c, b) (swapped: α u(c, a) v(i, b)), u and v 3 × 8 column-major.
+template <int W>
+inline __attribute__((always_inline)) void outer(const double* __restrict u, const double* __restrict v,
+                                                 double alpha, bool swapped, double* __restrict kd) {
+  using Vec = typename Vector<W>::type;
+  constexpr int H = 8 / W;
+  Vec vt[3][H];  // vt[c][h] = v(c, b) for the nodes b of vector h
+  for (int c = 0; c < 3; ++c) {
+    for (int h = 0; h < H; ++h) {
+      double lanes[W];
+      for (int s = 0; s < W; ++s) lanes[s] = v[c + 3 * (W * h + s)];
+      __builtin_memcpy(&vt[c][h], lanes, sizeof(Vec));
+    }
+  }
+  for (int a = 0; a < 8; ++a) {
+    for (int i = 0; i < 3; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const double ua = alpha * (swapped ? u[c + 3 * a] : u[i + 3 * a]);
+        const Vec* vb = vt[swapped ? i : c];
+        Vec* row = reinterpret_cast<Vec*>(kd + ((a * 3 + i) * 3 + c) * 8);
+        for (int h = 0; h < H; ++h) row[h] += ua * vb[h];
+      }
+    }
+  }
+}
+
 // Two versions under one name (GCC's function multiversioning on x86-64 Linux): the calls below go
 // through a resolver that picks the AVX2 one, once, where the processor has it. Other compilers and
 // targets build the baseline one only.
@@ -114,10 +140,25 @@ void rotate_for_cpu(const double* R, const double* K0, double s, double* kd) {
   rotate<2>(R, K0, s, kd);
 }
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+__attribute__((target("arch=x86-64-v3"))) void outer_for_cpu(const double* u, const double* v, double alpha,
+                                                             bool swapped, double* kd) {
+  outer<4>(u, v, alpha, swapped, kd);
+}
+__attribute__((target("default")))
+#endif
+void outer_for_cpu(const double* u, const double* v, double alpha, bool swapped, double* kd) {
+  outer<2>(u, v, alpha, swapped, kd);
+}
+
 }  // namespace
 
 void add_point_tangent(const double* C, double w, const double* g, double* kd) {
   contract_for_cpu(C, w, g, kd);
+}
+
+void add_outer_product(const double* u, const double* v, double alpha, bool swapped, double* kd) {
+  outer_for_cpu(u, v, alpha, swapped, kd);
 }
 
 void add_point_tangent_baseline(const double* C, double w, const double* g, double* kd) {
@@ -130,6 +171,10 @@ void add_rotated_stiffness(const double* R, const double* K0, double s, double* 
 
 void add_rotated_stiffness_baseline(const double* R, const double* K0, double s, double* kd) {
   rotate<2>(R, K0, s, kd);
+}
+
+void add_outer_product_baseline(const double* u, const double* v, double alpha, bool swapped, double* kd) {
+  outer<2>(u, v, alpha, swapped, kd);
 }
 
 }  // namespace glossa::fem::detail

@@ -18,9 +18,14 @@ void add_point_tangent(const double* C, double w, const double* g, double* kd);
 // the rotated rest stiffness of a corotated element.
 void add_rotated_stiffness(const double* R, const double* K0, double s, double* kd);
 
-// The baseline (SSE2) versions of the two, which run on processors without AVX2: for the test that
+// Adds α u(i, a) v(c, b) to K(3a + i, 3b + c) in kd, or α u(c, a) v(i, b) when swapped; u and v are 3 × 8
+// (column-major, zero beyond the element's nodes).
+void add_outer_product(const double* u, const double* v, double alpha, bool swapped, double* kd);
+
+// The baseline (SSE2) versions of the three, which run on processors without AVX2: for the test that
 // both versions give the same sums.
 void add_point_tangent_baseline(const double* C, double w, const double* g, double* kd);
 void add_rotated_stiffness_baseline(const double* R, const double* K0, double s, double* kd);
+void add_outer_product_baseline(const double* u, const double* v, double alpha, bool swapped, double* kd);
 
 }  // namespace glossa::fem::detail

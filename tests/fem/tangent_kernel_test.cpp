@@ -88,4 +88,38 @@ TEST(TangentKernel, BothRotationVersionsEqualThePlainProduct) {
   }
 }
 
+using OuterKernel = void (*)(const double*, const double*, double, bool, double*);
+
+TEST(TangentKernel, BothOuterProductVersionsEqualThePlainProduct) {
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const auto at = [](int a, int i, int b, int c) { return ((a * 3 + i) * 3 + c) * 8 + b; };
+  for (OuterKernel kernel :
+       {&glossa::fem::detail::add_outer_product, &glossa::fem::detail::add_outer_product_baseline}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      const bool swapped = trial % 2 == 1;
+      std::array<double, 24> x, y;  // 3 × 8, column-major
+      for (double& v : x) v = u(rng);
+      for (double& v : y) v = u(rng);
+      const double alpha = u(rng);
+      std::array<double, 576> kd;
+      std::array<double, 576> expected;
+      for (int r = 0; r < 576; ++r) kd[r] = expected[r] = u(rng);
+      for (int a = 0; a < 8; ++a) {
+        for (int b = 0; b < 8; ++b) {
+          for (int i = 0; i < 3; ++i) {
+            for (int c = 0; c < 3; ++c) {
+              expected[at(a, i, b, c)] +=
+                  alpha * (swapped ? x[c + 3 * a] * y[i + 3 * b] : x[i + 3 * a] * y[c + 3 * b]);
+            }
+          }
+        }
+      }
+      kernel(x.data(), y.data(), alpha, swapped, kd.data());
+      for (int r = 0; r < 576; ++r)
+        ASSERT_NEAR(kd[r], expected[r], 1e-14) << "entry " << r << ", trial " << trial;
+    }
+  }
+}
+
 }  // namespace
