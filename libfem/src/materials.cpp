@@ -181,30 +181,22 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
   const double s = point.stiffening;
   const double J = F.determinant();
   const Eigen::Matrix3d FinvT = F.inverse().transpose();
-  const Eigen::Matrix3d C = F.transpose() * F;
-  const double I1 = C.trace();
-  const double I2 = 0.5 * (I1 * I1 - C.squaredNorm());
+  const double I1 = F.squaredNorm();         // tr C
   const double g1 = 1.0 / std::cbrt(J * J);  // J^(−2/3); cbrt is several times cheaper than pow
-  const double g2 = g1 * g1;
-  const double a = g1 * I1 - 3.0;  // Ī₁ − 3
-  const double b = g2 * I2 - 3.0;  // Ī₂ − 3
-  out.energy = s * (c_.c10 * a + c_.c01 * b + c_.c11 * a * b + c_.c20 * a * a + c_.c02 * b * b);
-  const double W1 = c_.c10 + c_.c11 * b + 2.0 * c_.c20 * a;
-  const double W2 = c_.c01 + c_.c11 * a + 2.0 * c_.c02 * b;
-  const Eigen::Matrix3d dI2 = 2.0 * (I1 * F - F * C);
-  // ∂Ī₁/∂F and ∂Ī₂/∂F, using ∂J/∂F = J F⁻ᵀ.
+  const double a = g1 * I1 - 3.0;            // Ī₁ − 3
+  // ∂Ī₁/∂F, using ∂J/∂F = J F⁻ᵀ.
   const Eigen::Matrix3d dA = g1 * (2.0 * F - (2.0 / 3.0) * I1 * FinvT);
-  const Eigen::Matrix3d dB = g2 * (dI2 - (4.0 / 3.0) * I2 * FinvT);
-  out.stress = s * (W1 * dA + W2 * dB);
-  if (!with_tangent) return;
   const double W11 = 2.0 * c_.c20;
-  const double W22 = 2.0 * c_.c02;
-  const double W12 = c_.c11;
   if (c_.c01 == 0.0 && c_.c11 == 0.0 && c_.c02 == 0.0) {
-    // No Ī₂ term (Buchaillard's tongue: C10, C20 only): W2 and dW2 vanish identically and the tangent
-    // s (W11 dA ⊗ dA + W1 ∂²Ī₁/∂F²) is a few outer products of vec F, vec F⁻ᵀ and vec dA, with
-    // ∂²Ī₁/∂F_iJ∂F_kL = J^(−2/3) (2 δ_ik δ_JL − 4/3 (F_iJ F⁻ᵀ_kL + F⁻ᵀ_iJ F_kL) + 4/9 I₁ F⁻ᵀ_iJ F⁻ᵀ_kL
-    // + 2/3 I₁ F⁻ᵀ_iL F⁻ᵀ_kJ): written out column by column instead of one direction E_kL at a time.
+    // No Ī₂ term (Buchaillard's tongue: C10, C20 only): Ī₂ and its derivatives are not needed.
+    out.energy = s * (c_.c10 * a + c_.c20 * a * a);
+    const double W1 = c_.c10 + 2.0 * c_.c20 * a;
+    out.stress = (s * W1) * dA;
+    if (!with_tangent) return;
+    // The tangent s (W11 dA ⊗ dA + W1 ∂²Ī₁/∂F²) is a few outer products of vec F, vec F⁻ᵀ and vec dA,
+    // with ∂²Ī₁/∂F_iJ∂F_kL = J^(−2/3) (2 δ_ik δ_JL − 4/3 (F_iJ F⁻ᵀ_kL + F⁻ᵀ_iJ F_kL)
+    // + 4/9 I₁ F⁻ᵀ_iJ F⁻ᵀ_kL + 2/3 I₁ F⁻ᵀ_iL F⁻ᵀ_kJ): written out column by column instead of one
+    // direction E_kL at a time.
     using Vector9d = Eigen::Matrix<double, 9, 1>;
     const Eigen::Map<const Vector9d> vF(F.data());
     const Eigen::Map<const Vector9d> vG(FinvT.data());
@@ -225,6 +217,20 @@ void MooneyRivlinMaterial::evaluate(const Eigen::Matrix3d& F, const MaterialPoin
     }
     return;
   }
+  const Eigen::Matrix3d C = F.transpose() * F;
+  const double I2 = 0.5 * (I1 * I1 - C.squaredNorm());
+  const double g2 = g1 * g1;
+  const double b = g2 * I2 - 3.0;  // Ī₂ − 3
+  out.energy = s * (c_.c10 * a + c_.c01 * b + c_.c11 * a * b + c_.c20 * a * a + c_.c02 * b * b);
+  const double W1 = c_.c10 + c_.c11 * b + 2.0 * c_.c20 * a;
+  const double W2 = c_.c01 + c_.c11 * a + 2.0 * c_.c02 * b;
+  const Eigen::Matrix3d dI2 = 2.0 * (I1 * F - F * C);
+  // ∂Ī₂/∂F.
+  const Eigen::Matrix3d dB = g2 * (dI2 - (4.0 / 3.0) * I2 * FinvT);
+  out.stress = s * (W1 * dA + W2 * dB);
+  if (!with_tangent) return;
+  const double W22 = 2.0 * c_.c02;
+  const double W12 = c_.c11;
   const Eigen::Matrix3d B = F * F.transpose();
   fill_tangent(out.tangent, [&](int k, int l) -> Eigen::Matrix3d {
     const double trFE = FinvT(k, l);                              // d(ln J)[E] = F⁻ᵀ : E
