@@ -939,16 +939,19 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         const ElementKinematics& k = kin_[e];
         for (int a = 0; a < k.n; ++a) f.col(k.nodes[a]) -= fe.col(a);
         if (!tangent) continue;
-        // Every part of the element tangent is symmetric: block (a, b) of kd is taken for a ≤ b and its
-        // transpose for a > b, so the element matrix is exactly symmetric (and the parts that are summed
-        // per pair, like the geometric blocks, are written for a < b only).
+        // Every part of the element tangent is symmetric: block (a, b) of kd is taken for a ≤ b and added
+        // to blocks (a, b) and, transposed, (b, a), so the element matrix is exactly symmetric (and the
+        // parts that are summed per pair, like the geometric blocks, are written for a < b only).
         const auto& offsets = w.offsets[e];
         for (int b = 0; b < k.n; ++b) {
-          for (int a = 0; a < k.n; ++a) {
-            for (int cc = 0; cc < 3; ++cc) {
-              double* dst = values + offsets[(a * k.n + b) * 3 + cc];
+          for (int a = 0; a <= b; ++a) {
+            const int* ab = &offsets[(a * k.n + b) * 3];  // where columns 3b + c of rows 3a.. start
+            const int* ba = &offsets[(b * k.n + a) * 3];
+            for (int c = 0; c < 3; ++c) {
               for (int r = 0; r < 3; ++r) {
-                dst[r] += a <= b ? kd[layout_index(a, r, b, cc)] : kd[layout_index(b, cc, a, r)];
+                const double v = kd[layout_index(a, r, b, c)];
+                values[ab[c] + r] += v;
+                if (a != b) values[ba[r] + c] += v;
               }
             }
           }
