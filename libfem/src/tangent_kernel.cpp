@@ -21,6 +21,21 @@ struct Vector<4> {
   using type = double __attribute__((vector_size(32), aligned(8)));
 };
 
+// The rows of a 3 × 8 column-major matrix m as vectors over its columns: rows[r][h] holds m(r, b) for
+// the columns b of vector h.
+template <int W>
+inline __attribute__((always_inline)) void rows_of(const double* __restrict m,
+                                                   typename Vector<W>::type rows[3][8 / W]) {
+  using Vec = typename Vector<W>::type;
+  for (int r = 0; r < 3; ++r) {
+    for (int h = 0; h < 8 / W; ++h) {
+      double lanes[W];
+      for (int s = 0; s < W; ++s) lanes[s] = m[r + 3 * (W * h + s)];
+      __builtin_memcpy(&rows[r][h], lanes, sizeof(Vec));
+    }
+  }
+}
+
 template <int W>
 inline __attribute__((always_inline)) void contract(const double* __restrict C, double w,
                                                     const double* __restrict g, double* __restrict kd) {
@@ -28,13 +43,7 @@ inline __attribute__((always_inline)) void contract(const double* __restrict C, 
   static_assert(sizeof(Vec) == 8 * W);
   constexpr int H = 8 / W;  // vectors per run of 8 nodes
   Vec gt[3][H];             // gt[l][h] = g(l, b) for the nodes b of vector h
-  for (int l = 0; l < 3; ++l) {
-    for (int h = 0; h < H; ++h) {
-      double lanes[W];
-      for (int s = 0; s < W; ++s) lanes[s] = g[l + 3 * (W * h + s)];
-      __builtin_memcpy(&gt[l][h], lanes, sizeof(Vec));
-    }
-  }
+  rows_of<W>(g, gt);
   Vec U[3][9][H];  // U[c][m] = w Σ_l C(m, c + 3l) g(l, ·)
   for (int c = 0; c < 3; ++c) {
     for (int m = 0; m < 9; ++m) {
@@ -96,13 +105,7 @@ inline __attribute__((always_inline)) void outer(const double* __restrict u, con
   using Vec = typename Vector<W>::type;
   constexpr int H = 8 / W;
   Vec vt[3][H];  // vt[c][h] = v(c, b) for the nodes b of vector h
-  for (int c = 0; c < 3; ++c) {
-    for (int h = 0; h < H; ++h) {
-      double lanes[W];
-      for (int s = 0; s < W; ++s) lanes[s] = v[c + 3 * (W * h + s)];
-      __builtin_memcpy(&vt[c][h], lanes, sizeof(Vec));
-    }
-  }
+  rows_of<W>(v, vt);
   for (int a = 0; a < 8; ++a) {
     for (int i = 0; i < 3; ++i) {
       for (int c = 0; c < 3; ++c) {
