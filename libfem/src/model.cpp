@@ -15,14 +15,12 @@
 namespace glossa::fem {
 
 namespace {
-constexpr int kMaxNodes = 8;                                // also detail::add_point_tangent's element size
+constexpr int kMaxNodes = detail::kLayoutNodes;  // hex8, the largest element, as in the element layout
 constexpr int kMaxPairs = kMaxNodes * (kMaxNodes - 1) / 2;  // node pairs a < b of one element
 // Element loops run in parallel only for meshes of at least kParallelElements elements: below that a
 // parallel region costs more than it saves, and far more when the cores are busy (threads spin-wait).
 constexpr int kParallelElements = 128;
 constexpr int kMaxPoints = 8;
-// Entries of an element matrix in the layout of tangent_kernel.hpp.
-constexpr int kElementLayout = 9 * kMaxNodes * kMaxNodes;
 using Matrix38 = Eigen::Matrix<double, 3, kMaxNodes>;
 using Matrix24 = Eigen::Matrix<double, 3 * kMaxNodes, 3 * kMaxNodes>;
 using Vector24 = Eigen::Matrix<double, 3 * kMaxNodes, 1>;
@@ -117,14 +115,9 @@ struct FemModel::ElementKinematics {
 
 struct FemModel::RestStiffness {
   // Small-strain stiffness at the rest configuration [N/m], in the element layout of
-  // tangent_kernel.hpp: K₀(3a + i, 3b + c) at k0[((a·3 + i)·3 + c)·8 + b].
-  alignas(32) std::array<double, kElementLayout> k0{};
+  // tangent_kernel.hpp: K₀(3a + i, 3b + c) at k0[layout_index(a, i, b, c)].
+  alignas(32) std::array<double, detail::kLayoutSize> k0{};
 };
-
-namespace {
-// K(3a + i, 3b + c) of a matrix in the element layout.
-constexpr int layout_index(int a, int i, int b, int c) { return ((a * 3 + i) * 3 + c) * kMaxNodes + b; }
-}  // namespace
 
 struct FemModel::Workspace {
   std::vector<double> energy;
@@ -348,7 +341,7 @@ void FemModel::set_layer_formulation(int layer, ElementFormulation formulation) 
     for (int a = 0; a < kMaxNodes; ++a) {
       for (int b = 0; b < kMaxNodes; ++b) {
         for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c) out[layout_index(a, r, b, c)] = K0(3 * a + r, 3 * b + c);
+          for (int c = 0; c < 3; ++c) out[detail::layout_index(a, r, b, c)] = K0(3 * a + r, 3 * b + c);
         }
       }
     }
@@ -682,12 +675,12 @@ void add_dilatation_geometric_blocks(const Eigen::Matrix<double, 3, kMaxPairs>& 
   for (int b = 1; b < n; ++b) {
     for (int a = 0; a < b; ++a, ++pair) {
       const Eigen::Vector3d v = s.col(pair);
-      kd[layout_index(a, 0, b, 1)] -= v.z();
-      kd[layout_index(a, 0, b, 2)] += v.y();
-      kd[layout_index(a, 1, b, 0)] += v.z();
-      kd[layout_index(a, 1, b, 2)] -= v.x();
-      kd[layout_index(a, 2, b, 0)] -= v.y();
-      kd[layout_index(a, 2, b, 1)] += v.x();
+      kd[detail::layout_index(a, 0, b, 1)] -= v.z();
+      kd[detail::layout_index(a, 0, b, 2)] += v.y();
+      kd[detail::layout_index(a, 1, b, 0)] += v.z();
+      kd[detail::layout_index(a, 1, b, 2)] -= v.x();
+      kd[detail::layout_index(a, 2, b, 0)] -= v.y();
+      kd[detail::layout_index(a, 2, b, 1)] += v.x();
     }
   }
 }
@@ -725,7 +718,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       (layers_[l].formulation == ElementFormulation::kPointwise ? any_point : any_element) = true;
     }
     if (!any_point && !any_element) return false;
-    if (tangent) std::fill(kd, kd + kElementLayout, 0.0);
+    if (tangent) std::fill(kd, kd + detail::kLayoutSize, 0.0);
 
     // F = I + Σ u_a ∇N_aᵀ from displacements, not positions: avoids the cancellation of x ∇N ≈ I that
     // would put a round-off floor of ε |x| / h_e on the strains of small, stiff or far-off meshes.
@@ -847,7 +840,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       const double* K0 = nullptr;
       double scale = 0.0;
       int count = 0;
-      alignas(32) std::array<double, kElementLayout> sum;
+      alignas(32) std::array<double, detail::kLayoutSize> sum;
       for (int s = begin; s < end; ++s) {
         const int l = elem_layer_entries_[2 * s];
         if ((only_layer >= 0 && l != only_layer) || layers_[l].formulation == ElementFormulation::kPointwise)
@@ -878,7 +871,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
         for (int i = 0; i < 3; ++i) {
           double t = 0.0;
           for (int c = 0; c < 3; ++c) {
-            const double* row = K0 + layout_index(a, i, 0, c);
+            const double* row = K0 + detail::layout_index(a, i, 0, c);
             for (int b = 0; b < kMaxNodes; ++b) t += row[b] * upc[c][b];
           }
           g(3 * a + i) = scale * t;
@@ -920,7 +913,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
       }
     }
     Matrix38 fe;
-    alignas(32) std::array<double, kElementLayout> kd;
+    alignas(32) std::array<double, detail::kLayoutSize> kd;
     for (int c = 0; c < colours; ++c) {
 #ifdef _OPENMP
 #pragma omp for schedule(static)
@@ -949,7 +942,7 @@ double FemModel::assemble_elements(const Eigen::Matrix3Xd& x, Eigen::Matrix3Xd& 
             const int* ba = &offsets[(b * k.n + a) * 3];
             for (int c = 0; c < 3; ++c) {
               for (int r = 0; r < 3; ++r) {
-                const double v = kd[layout_index(a, r, b, c)];
+                const double v = kd[detail::layout_index(a, r, b, c)];
                 values[ab[c] + r] += v;
                 if (a != b) values[ba[r] + c] += v;
               }

@@ -196,7 +196,8 @@ class SerialOpenMpScope {
 // consecutive positions), or empty when A's pattern is not made of 3 × 3 blocks: AMD, and CHOLMOD's
 // nested dissection with leaves of at most 4 nodes and no constrained minimum degree on them. Of the
 // nine methods CHOLMOD can try, that nested dissection has the least fill on the 946-node tongue
-// (1.09e8 flops per factorisation, METIS 1.15e8, AMD 2.4e8), and AMD often wins on small meshes. The
+// (1.09e8 flops per factorisation; on the node graph METIS needs 6 % more, AMD 2.2 times as many), and
+// AMD often wins on small meshes. The
 // other seven would save at most 12 % of the flops on the meshes of our tests (on one of 578 nodes),
 // and trying them is two thirds of the analysis: 11 ms for these two on the tongue, 29 ms for all nine
 // (70 ms for all nine on the DOF graph).

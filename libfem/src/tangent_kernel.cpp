@@ -4,10 +4,12 @@ namespace glossa::fem::detail {
 namespace {
 
 // The element tangent's contraction is most of a Mooney-Rivlin assembly, the rotation of K₀ most of a
-// corotated one; the outer products are the volumetric terms. With the node index b
-// innermost, every operation runs over 8 nodes at once: as vectors of W doubles (GCC vector
-// extensions), 4 where the processor has AVX2 and FMA (x86-64-v3), 2 with baseline SSE2. Eigen is
-// not used here, so no template of it is instantiated for two instruction sets.
+// corotated one; the outer products are the volumetric terms. With the node index b innermost, every
+// operation runs over 8 nodes at once: as vectors of W doubles (GCC vector extensions), 4 where the
+// processor has AVX2 and FMA (x86-64-v3), 2 with baseline SSE2. Eigen is not used here, so no template
+// of it is instantiated for two instruction sets.
+static_assert(kLayoutNodes == 8);
+
 // Vectors of W doubles, loaded and stored at any 8-byte boundary. (A vector_size that depends on a
 // template parameter is not honoured by GCC 12, hence the specialisations.)
 template <int W>
@@ -59,7 +61,7 @@ inline __attribute__((always_inline)) void contract(const double* __restrict C, 
         const double g0 = g[3 * a];
         const double g1 = g[3 * a + 1];
         const double g2 = g[3 * a + 2];
-        Vec* row = reinterpret_cast<Vec*>(kd + ((a * 3 + i) * 3 + c) * 8);
+        Vec* row = reinterpret_cast<Vec*>(kd + layout_index(a, i, 0, c));
         for (int h = 0; h < H; ++h) row[h] += g0 * U[c][i][h] + g1 * U[c][i + 3][h] + g2 * U[c][i + 6][h];
       }
     }
@@ -76,7 +78,7 @@ inline __attribute__((always_inline)) void rotate(const double* __restrict R, co
   constexpr int H = 8 / W;
   for (int a = 0; a < 8; ++a) {
     Vec T[3][3][H];  // T[i][c] = Σ_k R(c, k) K0[a][i][k]: the rows of node a times Rbᵀ
-    const Vec* k0 = reinterpret_cast<const Vec*>(K0 + a * 72);
+    const Vec* k0 = reinterpret_cast<const Vec*>(K0 + layout_index(a, 0, 0, 0));
     for (int i = 0; i < 3; ++i) {
       for (int c = 0; c < 3; ++c) {
         for (int h = 0; h < H; ++h) {
@@ -85,7 +87,7 @@ inline __attribute__((always_inline)) void rotate(const double* __restrict R, co
         }
       }
     }
-    Vec* out = reinterpret_cast<Vec*>(kd + a * 72);
+    Vec* out = reinterpret_cast<Vec*>(kd + layout_index(a, 0, 0, 0));
     for (int i = 0; i < 3; ++i) {
       const double r0 = s * R[i];
       const double r1 = s * R[i + 3];
@@ -111,7 +113,7 @@ inline __attribute__((always_inline)) void outer(const double* __restrict u, con
       for (int c = 0; c < 3; ++c) {
         const double ua = alpha * (swapped ? u[c + 3 * a] : u[i + 3 * a]);
         const Vec* vb = vt[swapped ? i : c];
-        Vec* row = reinterpret_cast<Vec*>(kd + ((a * 3 + i) * 3 + c) * 8);
+        Vec* row = reinterpret_cast<Vec*>(kd + layout_index(a, i, 0, c));
         for (int h = 0; h < H; ++h) row[h] += ua * vb[h];
       }
     }
@@ -122,6 +124,10 @@ inline __attribute__((always_inline)) void outer(const double* __restrict u, con
 // through a resolver that picks the AVX2 one, once, where the processor has it. Other compilers and
 // targets build the baseline one only.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define GLOSSA_MULTIVERSION 1
+#endif
+
+#ifdef GLOSSA_MULTIVERSION
 __attribute__((target("arch=x86-64-v3"))) void contract_for_cpu(const double* C, double w, const double* g,
                                                                 double* kd) {
   contract<4>(C, w, g, kd);
@@ -132,7 +138,7 @@ void contract_for_cpu(const double* C, double w, const double* g, double* kd) {
   contract<2>(C, w, g, kd);
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#ifdef GLOSSA_MULTIVERSION
 __attribute__((target("arch=x86-64-v3"))) void rotate_for_cpu(const double* R, const double* K0, double s,
                                                               double* kd) {
   rotate<4>(R, K0, s, kd);
@@ -143,7 +149,7 @@ void rotate_for_cpu(const double* R, const double* K0, double s, double* kd) {
   rotate<2>(R, K0, s, kd);
 }
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#ifdef GLOSSA_MULTIVERSION
 __attribute__((target("arch=x86-64-v3"))) void outer_for_cpu(const double* u, const double* v, double alpha,
                                                              bool swapped, double* kd) {
   outer<4>(u, v, alpha, swapped, kd);
@@ -160,16 +166,16 @@ void add_point_tangent(const double* C, double w, const double* g, double* kd) {
   contract_for_cpu(C, w, g, kd);
 }
 
+void add_rotated_stiffness(const double* R, const double* K0, double s, double* kd) {
+  rotate_for_cpu(R, K0, s, kd);
+}
+
 void add_outer_product(const double* u, const double* v, double alpha, bool swapped, double* kd) {
   outer_for_cpu(u, v, alpha, swapped, kd);
 }
 
 void add_point_tangent_baseline(const double* C, double w, const double* g, double* kd) {
   contract<2>(C, w, g, kd);
-}
-
-void add_rotated_stiffness(const double* R, const double* K0, double s, double* kd) {
-  rotate_for_cpu(R, K0, s, kd);
 }
 
 void add_rotated_stiffness_baseline(const double* R, const double* K0, double s, double* kd) {

@@ -7,6 +7,11 @@
 
 namespace glossa::fem::detail {
 
+constexpr int kLayoutNodes = 8;                               // nodes of the largest element
+constexpr int kLayoutSize = 9 * kLayoutNodes * kLayoutNodes;  // entries of an element matrix
+// Where K(3a + i, 3b + c) of an element matrix is in the layout.
+constexpr int layout_index(int a, int i, int b, int c) { return ((a * 3 + i) * 3 + c) * kLayoutNodes + b; }
+
 // Adds one integration point's material tangent to an element's:
 //   kd[((a·3 + i)·3 + c)·8 + b] += w Σ_jl g(j, a) C(i + 3j, c + 3l) g(l, b).
 // C is the 9 × 9 tangent ∂P/∂F (column-major, index i + 3j for

@@ -10,10 +10,8 @@
 namespace {
 
 namespace detail = glossa::fem::detail;
-using Matrix = std::array<double, 576>;  // an element matrix in the kernels' layout
-
-// K(3a + i, 3b + c) in the layout.
-int at(int a, int i, int b, int c) { return ((a * 3 + i) * 3 + c) * 8 + b; }
+using Matrix = std::array<double, detail::kLayoutSize>;  // an element matrix in the kernels' layout
+using detail::layout_index;
 
 // Calls f(a, i, b, c) for every entry K(3a + i, 3b + c) of an element matrix.
 template <class F>
@@ -37,7 +35,7 @@ std::array<double, N> random_array(std::mt19937& rng) {
 }
 
 void expect_equal(const Matrix& kd, const Matrix& expected, int trial) {
-  for (int r = 0; r < 576; ++r)
+  for (int r = 0; r < detail::kLayoutSize; ++r)
     ASSERT_NEAR(kd[r], expected[r], 1e-13) << "entry " << r << ", trial " << trial;
 }
 
@@ -51,14 +49,14 @@ TEST(TangentKernel, BothVersionsEqualThePlainSum) {
       const int nodes = trial % 2 == 0 ? 8 : 4;
       for (int b = nodes; b < 8; ++b) g[3 * b] = g[3 * b + 1] = g[3 * b + 2] = 0.0;
       const double w = 0.5 + 0.25 * random_array<1>(rng)[0];
-      Matrix kd = random_array<576>(rng);  // the kernel adds to what is there
+      Matrix kd = random_array<detail::kLayoutSize>(rng);  // the kernel adds to what is there
       Matrix expected = kd;
       for_each_entry([&](int a, int i, int b, int c) {
         double sum = 0.0;  // Σ_jl g(j, a) C(i + 3j, c + 3l) g(l, b)
         for (int j = 0; j < 3; ++j) {
           for (int l = 0; l < 3; ++l) sum += g[j + 3 * a] * C[(i + 3 * j) + 9 * (c + 3 * l)] * g[l + 3 * b];
         }
-        expected[at(a, i, b, c)] += w * sum;
+        expected[layout_index(a, i, b, c)] += w * sum;
       });
       kernel(C.data(), w, g.data(), kd.data());
       expect_equal(kd, expected, trial);
@@ -72,16 +70,16 @@ TEST(TangentKernel, BothRotationVersionsEqualThePlainProduct) {
     for (int trial = 0; trial < 20; ++trial) {
       // Any 3 × 3 matrix will do for the product; a rotation is what the library passes.
       const auto R = random_array<9>(rng);
-      const Matrix K0 = random_array<576>(rng);
+      const Matrix K0 = random_array<detail::kLayoutSize>(rng);
       const double s = 1.0 + 0.5 * random_array<1>(rng)[0];
-      Matrix kd = random_array<576>(rng);
+      Matrix kd = random_array<detail::kLayoutSize>(rng);
       Matrix expected = kd;
       for_each_entry([&](int a, int i, int b, int c) {
         double sum = 0.0;  // (R K0_ab Rᵀ)(i, c) = Σ_jl R(i, j) K0_ab(j, l) R(c, l)
         for (int j = 0; j < 3; ++j) {
-          for (int l = 0; l < 3; ++l) sum += R[i + 3 * j] * K0[at(a, j, b, l)] * R[c + 3 * l];
+          for (int l = 0; l < 3; ++l) sum += R[i + 3 * j] * K0[layout_index(a, j, b, l)] * R[c + 3 * l];
         }
-        expected[at(a, i, b, c)] += s * sum;
+        expected[layout_index(a, i, b, c)] += s * sum;
       });
       kernel(R.data(), K0.data(), s, kd.data());
       expect_equal(kd, expected, trial);
@@ -97,10 +95,10 @@ TEST(TangentKernel, BothOuterProductVersionsEqualThePlainProduct) {
       const auto x = random_array<24>(rng);  // 3 × 8, column-major
       const auto y = random_array<24>(rng);
       const double alpha = random_array<1>(rng)[0];
-      Matrix kd = random_array<576>(rng);
+      Matrix kd = random_array<detail::kLayoutSize>(rng);
       Matrix expected = kd;
       for_each_entry([&](int a, int i, int b, int c) {
-        expected[at(a, i, b, c)] +=
+        expected[layout_index(a, i, b, c)] +=
             alpha * (swapped ? x[c + 3 * a] * y[i + 3 * b] : x[i + 3 * a] * y[c + 3 * b]);
       });
       kernel(x.data(), y.data(), alpha, swapped, kd.data());
