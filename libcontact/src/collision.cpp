@@ -843,11 +843,22 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
   }
   for (const int i : dirty_) clock_[i] += node_motion_[i];
   // Only the pairs of moved nodes can have used up their budgets; they are found through the chains of
-  // front positions per node of a.
+  // front positions per node of a. Dead pairs are unlinked from the chains on the way: the leaf pairs
+  // near the contacts die and are appended again at every query, and without the unlinking each query
+  // would walk past all their dead copies since the last compaction (about 500 per re-detection on the
+  // tongue against palate and jaw).
   report_kept_hits(a, b, true, result);
-  for (const int i : dirty_)
-    for (int p = chain_head_[i]; p >= 0; p = chain_next_[p])
+  for (const int i : dirty_) {
+    int* link = &chain_head_[i];
+    while (*link >= 0) {
+      const int p = *link;
       if (!within_budget(front_[p], true)) visit(p);
+      if ((front_[p].code >> 30) == 3)
+        *link = chain_next_[p];
+      else
+        link = &chain_next_[p];
+    }
+  }
   append_next();
 }
 

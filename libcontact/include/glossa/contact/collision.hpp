@@ -311,7 +311,8 @@ class FrontCollider {
   std::vector<long> node_stamp_;    // per node of a: query at which node_motion_ was set
   std::vector<int> dirty_;          // nodes of a over the moved vertices
   long stamp_ = 0;                  // counts the queries, for the stamps
-  std::vector<int> chain_head_;     // per node of a: last front position with that node, −1 if none
+  std::vector<int> chain_head_;     // per node of a: last front position with that node, −1 if none (local
+                                    // queries unlink the dead positions they meet)
   std::vector<int> chain_next_;     // per front position: the previous one with the same node, or −1
   std::vector<int> hits_;           // front positions of intersecting leaf pairs (some may be stale)
   std::size_t dead_ = 0;            // dead entries in front_
