@@ -92,10 +92,11 @@ void NewtonEngine::setup() {
   model_.mass_matrix();
   if (analyzed_version_ != model_.pattern_version()) {
     K_ = pat;
-    Kf_ = pat;
-    Df_ = pat;
-    Dray_ = pat;
     A_ = pat;
+    // The field and damping matrices take the pattern when first written (with_pattern): a model
+    // without force fields, or a linearised step, never needs them, and on the tongue each copy is
+    // 2.3 MB of memory touched for the first time in the first step.
+    for (Eigen::SparseMatrix<double>* m : {&Kf_, &Df_, &Dray_}) *m = Eigen::SparseMatrix<double>();
     if (!has_symmetric_node_blocks(A_)) {
       throw std::logic_error(
           "NewtonEngine: the model's sparsity pattern is not made of symmetric 3 x 3 node blocks");
@@ -149,6 +150,11 @@ void NewtonEngine::setup() {
   }
 }
 
+Eigen::SparseMatrix<double>& NewtonEngine::with_pattern(Eigen::SparseMatrix<double>& m) {
+  if (m.rows() != K_.rows() || m.nonZeros() != K_.nonZeros()) m = K_;
+  return m;
+}
+
 void NewtonEngine::define(ProblemKind kind, double h, double load_scale, const Eigen::Matrix3Xd& x0,
                           const Eigen::Matrix3Xd& v0, const Eigen::Matrix3Xd* a0,
                           const Eigen::Matrix3Xd& targets) {
@@ -193,7 +199,8 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
   const bool dynamic = kind_ != ProblemKind::kStatic;
   const Eigen::SparseMatrix<double>& M = model_.mass_matrix();
   if (dynamic && with_matrix && damping_ == Damping::kFromStiffness) {
-    Dray_.coeffs() = model_.rayleigh_alpha() * M.coeffs() + model_.rayleigh_beta() * K_.coeffs();
+    with_pattern(Dray_).coeffs() =
+        model_.rayleigh_alpha() * M.coeffs() + model_.rayleigh_beta() * K_.coeffs();
     damping_ = Damping::kStored;
   }
   try {
@@ -207,8 +214,8 @@ bool NewtonEngine::evaluate(bool with_matrix, NewtonResult& result) {
   }
   if (have_fields_) {
     if (with_matrix) {
-      Kf_.coeffs().setZero();
-      Df_.coeffs().setZero();
+      with_pattern(Kf_).coeffs().setZero();
+      with_pattern(Df_).coeffs().setZero();
     }
     model_.add_field_forces(xm_, vm_, fm_, with_matrix ? &Kf_ : nullptr, with_matrix ? &Df_ : nullptr);
   }

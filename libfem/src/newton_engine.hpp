@@ -105,6 +105,8 @@ class NewtonEngine {
   Eigen::VectorXd load_, work_v_, work_x_, contact_rhs_;
   Eigen::Matrix3Xd xm_, vm_, fm_;  // 3 × n views for the model API
   Eigen::SparseMatrix<double> K_, Kf_, Df_, Dray_, A_;
+  // m, given the pattern of K_ (and K_'s values) if it does not have it yet.
+  Eigen::SparseMatrix<double>& with_pattern(Eigen::SparseMatrix<double>& m);
   bool have_fields_ = false;
   bool factored_ = false;
   bool have_matrix_at_d_ = false;
