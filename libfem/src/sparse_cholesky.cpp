@@ -54,6 +54,14 @@ cholmod_sparse upper_view(int n, int* p, int* i, double* x) {
   return s;
 }
 
+// The lower triangle of a symmetric matrix (stype = −1), the form CHOLMOD's supernodal factorisation
+// takes without copying when the factor is in the natural order.
+cholmod_sparse lower_view(int n, int* p, int* i, double* x) {
+  cholmod_sparse s = upper_view(n, p, i, x);
+  s.stype = -1;
+  return s;
+}
+
 cholmod_sparse view(const Eigen::SparseMatrix<double>& A) {
   return upper_view(static_cast<int>(A.cols()), const_cast<int*>(A.outerIndexPtr()),
                     const_cast<int*>(A.innerIndexPtr()), const_cast<double*>(A.valuePtr()));
@@ -121,9 +129,97 @@ struct SparseCholesky::Impl {
   cholmod_dense* Y = nullptr;
   cholmod_dense* E = nullptr;
   bool use_ldlt = false;
-  // The fill-reducing ordering found by analyze(), given to the LDLᵀ analysis if it is ever needed
-  // (empty: CHOLMOD chose it on the full matrix and the LDLᵀ analysis chooses again).
-  std::vector<int> perm;
+  // What CHOLMOD factors: tril(P A Pᵀ), with P the fill-reducing ordering of the analysis, kept here and
+  // refilled from A's values at every factorisation, the factors being analysed for it in the natural
+  // order. Given A and an ordering, cholmod_factorize would build that permuted copy itself at every
+  // factorisation (1.2 MB on the tongue), in memory that the allocator hands back to the system and the
+  // next factorisation touches afresh: on this project's 2-core virtual machine those page faults were
+  // 4 of a refactorisation's 11 ms.
+  std::vector<int> perm;       // row k of P A Pᵀ is row perm[k] of A
+  std::vector<int> pa_p;       // tril(P A Pᵀ): column pointers,
+  std::vector<int> pa_i;       // row indices (sorted in each column),
+  std::vector<double> pa_x;    // values,
+  std::vector<int> pa_source;  // taken from A: pa_x[k] = A.valuePtr()[pa_source[k]]
+  long a_nonzeros = 0;         // entries of the analysed A
+  Eigen::MatrixXd pb;          // right-hand sides in the order of P A Pᵀ
+
+  // The pattern of tril(P A Pᵀ) for the ordering `perm`, from the upper triangle of A (the part that
+  // is read), and the source of each value.
+  void permute_pattern(const Eigen::SparseMatrix<double>& A) {
+    const int n = static_cast<int>(A.cols());
+    std::vector<int> inverse(static_cast<size_t>(n));
+    for (int k = 0; k < n; ++k) inverse[static_cast<size_t>(perm[static_cast<size_t>(k)])] = k;
+    const int* outer = A.outerIndexPtr();
+    const int* inner = A.innerIndexPtr();
+    // The (row, column) of entry q of A's upper triangle in tril(P A Pᵀ); false for the lower triangle.
+    auto place = [&](int col, int q, int& pr, int& pc) {
+      const int row = inner[q];
+      if (row > col) return false;
+      const int i = inverse[static_cast<size_t>(row)], j = inverse[static_cast<size_t>(col)];
+      pr = std::max(i, j);
+      pc = std::min(i, j);
+      return true;
+    };
+    pa_p.assign(static_cast<size_t>(n) + 1, 0);
+    int pr = 0, pc = 0;
+    for (int col = 0; col < n; ++col)
+      for (int q = outer[col]; q < outer[col + 1]; ++q)
+        if (place(col, q, pr, pc)) ++pa_p[static_cast<size_t>(pc) + 1];
+    for (int col = 0; col < n; ++col) pa_p[static_cast<size_t>(col) + 1] += pa_p[static_cast<size_t>(col)];
+    std::vector<std::pair<int, int>> entries(static_cast<size_t>(pa_p[static_cast<size_t>(n)]));
+    std::vector<int> next(pa_p.begin(), pa_p.end() - 1);
+    for (int col = 0; col < n; ++col)
+      for (int q = outer[col]; q < outer[col + 1]; ++q)
+        if (place(col, q, pr, pc)) entries[static_cast<size_t>(next[static_cast<size_t>(pc)]++)] = {pr, q};
+    pa_i.resize(entries.size());
+    pa_source.resize(entries.size());
+    for (int col = 0; col < n; ++col) {
+      const auto begin = entries.begin() + pa_p[static_cast<size_t>(col)];
+      const auto end = entries.begin() + pa_p[static_cast<size_t>(col) + 1];
+      std::sort(begin, end);
+      for (auto it = begin; it != end; ++it) {
+        const auto k = static_cast<size_t>(it - entries.begin());
+        pa_i[k] = it->first;
+        pa_source[k] = it->second;
+      }
+    }
+    pa_x.assign(entries.size(), 0.0);
+    a_nonzeros = static_cast<long>(A.nonZeros());
+  }
+
+  cholmod_sparse permuted_view() {
+    return lower_view(static_cast<int>(pa_p.size()) - 1, pa_p.data(), pa_i.data(), pa_x.data());
+  }
+
+  // x = A⁻¹ b for `cols` columns of n entries each (column-major), through the current factor of
+  // P A Pᵀ: the columns are permuted in, solved and permuted back.
+  void solve_columns(int n, int cols, const double* b, double* x) {
+    pb.resize(n, cols);
+    for (int j = 0; j < cols; ++j) {
+      const double* bj = b + static_cast<size_t>(j) * static_cast<size_t>(n);
+      for (int k = 0; k < n; ++k) pb(k, j) = bj[perm[static_cast<size_t>(k)]];
+    }
+    cholmod_dense bd = dense_view(pb.data(), n, cols);
+    cholmod_dense* fresh = nullptr;
+    const double* solution = nullptr;
+    if (use_ldlt) {
+      // The workspaces belong to the LLᵀ context; the fallback path gets a fresh solution.
+      fresh = cholmod_solve(CHOLMOD_A, ldlt, &bd, &ldlt_common);
+      if (fresh == nullptr) throw std::runtime_error("SparseCholesky::solve: CHOLMOD solve failed");
+      solution = static_cast<const double*>(fresh->x);
+    } else {
+      if (!cholmod_solve2(CHOLMOD_A, llt, &bd, nullptr, &X, nullptr, &Y, &E, &llt_common)) {
+        throw std::runtime_error("SparseCholesky::solve: CHOLMOD solve failed");
+      }
+      solution = static_cast<const double*>(X->x);
+    }
+    for (int j = 0; j < cols; ++j) {
+      const double* sj = solution + static_cast<size_t>(j) * static_cast<size_t>(n);
+      double* xj = x + static_cast<size_t>(j) * static_cast<size_t>(n);
+      for (int k = 0; k < n; ++k) xj[perm[static_cast<size_t>(k)]] = sj[k];
+    }
+    cholmod_free_dense(&fresh, &ldlt_common);
+  }
   // Single-precision copy of the supernodal LLᵀ values (solve_preconditioner), made lazily after each
   // factorisation, and its work vectors (permuted right-hand side, one supernode's off-diagonal rows).
   std::vector<float> xf;
@@ -244,6 +340,26 @@ cholmod_factor* analyze_matrix(cholmod_sparse& s, std::vector<int>& perm, cholmo
   return L;
 }
 
+// Symbolic analysis of s in its own (natural) order. CHOLMOD's postordering is off: it would turn the
+// ordering into CHOLMOD_POSTORDERED, and the factorisation back into one that permutes its input.
+cholmod_factor* analyze_natural(cholmod_sparse& s, cholmod_common& c) {
+  const int nmethods = c.nmethods;
+  const int ordering = c.method[0].ordering;
+  const int postorder = c.postorder;
+  c.nmethods = 1;
+  c.method[0].ordering = CHOLMOD_NATURAL;
+  c.postorder = 0;
+  cholmod_factor* L = cholmod_analyze(&s, &c);
+  c.nmethods = nmethods;
+  c.method[0].ordering = ordering;
+  c.postorder = postorder;
+  if (L != nullptr && L->ordering != CHOLMOD_NATURAL) {
+    cholmod_free_factor(&L, &c);
+    throw std::logic_error("SparseCholesky: CHOLMOD did not keep the natural order of the permuted matrix");
+  }
+  return L;
+}
+
 }  // namespace
 
 SparseCholesky::SparseCholesky(const SparseCholeskyOptions& options)
@@ -273,13 +389,23 @@ void SparseCholesky::analyze(const Eigen::SparseMatrix<double>& A) {
   Impl& im = *impl_;
   cholmod_free_factor(&im.llt, &im.llt_common);
   cholmod_free_factor(&im.ldlt, &im.ldlt_common);
+  auto failed = [&im]() {
+    return std::runtime_error("SparseCholesky::analyze: CHOLMOD symbolic analysis failed (status " +
+                              std::to_string(im.llt_common.status) + ")");
+  };
+  // The ordering: the node graph's, or CHOLMOD's best, postordered by CHOLMOD. Then the factor of the
+  // matrix permuted by it, analysed in that order (the same elimination tree and supernodes).
   cholmod_sparse s = view(A);
-  im.perm = node_ordering(A);
-  im.llt = analyze_matrix(s, im.perm, im.llt_common);
-  if (im.llt == nullptr) {
-    throw std::runtime_error("SparseCholesky::analyze: CHOLMOD symbolic analysis failed (status " +
-                             std::to_string(im.llt_common.status) + ")");
-  }
+  std::vector<int> given = node_ordering(A);
+  cholmod_factor* ordered = analyze_matrix(s, given, im.llt_common);
+  if (ordered == nullptr) throw failed();
+  const int* perm = static_cast<const int*>(ordered->Perm);
+  im.perm.assign(perm, perm + A.rows());
+  cholmod_free_factor(&ordered, &im.llt_common);
+  im.permute_pattern(A);
+  cholmod_sparse permuted = im.permuted_view();
+  im.llt = analyze_natural(permuted, im.llt_common);
+  if (im.llt == nullptr) throw failed();
   rows_ = static_cast<int>(A.rows());
   status_ = FactorizationStatus::kNotFactored;
   im.use_ldlt = false;
@@ -291,8 +417,15 @@ FactorizationStatus SparseCholesky::factorize(const Eigen::SparseMatrix<double>&
   if (A.rows() != rows_) {
     throw std::invalid_argument("SparseCholesky::factorize: matrix size differs from the analysed one");
   }
+  if (!A.isCompressed() || static_cast<long>(A.nonZeros()) != im.a_nonzeros) {
+    throw std::invalid_argument("SparseCholesky::factorize: the matrix has " + std::to_string(A.nonZeros()) +
+                                " entries" + (A.isCompressed() ? "" : " and is not compressed") +
+                                ", the analysed pattern " + std::to_string(im.a_nonzeros));
+  }
   const SerialOpenMpScope serial(!options_.cholmod_openmp);
-  cholmod_sparse s = view(A);
+  const double* values = A.valuePtr();
+  for (size_t k = 0; k < im.pa_x.size(); ++k) im.pa_x[k] = values[im.pa_source[k]];
+  cholmod_sparse s = im.permuted_view();
   im.use_ldlt = false;
   im.xf_current = false;
   im.llt_common.status = CHOLMOD_OK;
@@ -306,7 +439,7 @@ FactorizationStatus SparseCholesky::factorize(const Eigen::SparseMatrix<double>&
     return status_;
   }
   if (im.ldlt == nullptr) {
-    im.ldlt = analyze_matrix(s, im.perm, im.ldlt_common);
+    im.ldlt = analyze_natural(s, im.ldlt_common);
     if (im.ldlt == nullptr) {
       status_ = FactorizationStatus::kFailed;
       return status_;
@@ -329,25 +462,8 @@ void SparseCholesky::solve(const Eigen::MatrixXd& b, Eigen::MatrixXd& x) {
                            ")");
   }
   if (b.rows() != rows_) throw std::invalid_argument("SparseCholesky::solve: right-hand side has wrong size");
-  Impl& im = *impl_;
-  cholmod_factor* L = im.use_ldlt ? im.ldlt : im.llt;
-  cholmod_common* c = im.use_ldlt ? &im.ldlt_common : &im.llt_common;
-  if (im.use_ldlt) {
-    // The workspaces belong to the LLᵀ context; use fresh ones for the fallback path.
-    cholmod_dense bd = dense_view(b.data(), static_cast<int>(b.rows()), static_cast<int>(b.cols()));
-    cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &bd, c);
-    if (X == nullptr) throw std::runtime_error("SparseCholesky::solve: CHOLMOD solve failed");
-    x.resize(b.rows(), b.cols());
-    std::memcpy(x.data(), X->x, sizeof(double) * static_cast<size_t>(b.size()));
-    cholmod_free_dense(&X, c);
-    return;
-  }
-  cholmod_dense bd = dense_view(b.data(), static_cast<int>(b.rows()), static_cast<int>(b.cols()));
-  if (!cholmod_solve2(CHOLMOD_A, L, &bd, nullptr, &im.X, nullptr, &im.Y, &im.E, c)) {
-    throw std::runtime_error("SparseCholesky::solve: CHOLMOD solve failed");
-  }
   x.resize(b.rows(), b.cols());
-  std::memcpy(x.data(), im.X->x, sizeof(double) * static_cast<size_t>(b.size()));
+  impl_->solve_columns(rows_, static_cast<int>(b.cols()), b.data(), x.data());
 }
 
 void SparseCholesky::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
@@ -356,23 +472,8 @@ void SparseCholesky::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
                            ")");
   }
   if (b.rows() != rows_) throw std::invalid_argument("SparseCholesky::solve: right-hand side has wrong size");
-  Impl& im = *impl_;
-  cholmod_factor* L = im.use_ldlt ? im.ldlt : im.llt;
-  cholmod_common* c = im.use_ldlt ? &im.ldlt_common : &im.llt_common;
-  cholmod_dense bd = dense_view(b.data(), static_cast<int>(b.rows()), 1);
-  if (im.use_ldlt) {
-    cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &bd, c);
-    if (X == nullptr) throw std::runtime_error("SparseCholesky::solve: CHOLMOD solve failed");
-    x.resize(b.rows());
-    std::memcpy(x.data(), X->x, sizeof(double) * static_cast<size_t>(b.size()));
-    cholmod_free_dense(&X, c);
-    return;
-  }
-  if (!cholmod_solve2(CHOLMOD_A, L, &bd, nullptr, &im.X, nullptr, &im.Y, &im.E, c)) {
-    throw std::runtime_error("SparseCholesky::solve: CHOLMOD solve failed");
-  }
   x.resize(b.rows());
-  std::memcpy(x.data(), im.X->x, sizeof(double) * static_cast<size_t>(b.size()));
+  impl_->solve_columns(rows_, 1, b.data(), x.data());
 }
 
 void SparseCholesky::solve_preconditioner(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
@@ -392,12 +493,12 @@ void SparseCholesky::solve_preconditioner(const Eigen::VectorXd& b, Eigen::Vecto
   }
   // CHOLMOD's supernodal layout: supernode s holds columns super[s] .. super[s+1] − 1 as one dense
   // column-major block of nsrow rows (its row indices rows[pi[s]] ..; the first nscol are the columns
-  // themselves) starting at values[px[s]]. P A Pᵀ = L Lᵀ with (P b)_k = b[Perm[k]].
+  // themselves) starting at values[px[s]]. P A Pᵀ = L Lᵀ with (P b)_k = b[perm[k]].
   const int* super = static_cast<const int*>(L->super);
   const int* pi = static_cast<const int*>(L->pi);
   const int* px = static_cast<const int*>(L->px);
   const int* row = static_cast<const int*>(L->s);
-  const int* perm = static_cast<const int*>(L->Perm);
+  const int* perm = im.perm.data();
   const int nsuper = static_cast<int>(L->nsuper);
   const int n = rows_;
   im.work.resize(static_cast<size_t>(n));

@@ -199,6 +199,14 @@ TEST(SparseCholesky, MisuseThrows) {
   const Eigen::SparseMatrix<double> A = shifted_laplacian(5, 1.0);
   EXPECT_THROW(chol.factorize(A), std::logic_error);
   EXPECT_THROW(chol.analyze(Eigen::SparseMatrix<double>(3, 4)), std::invalid_argument);
+  // A matrix of the analysed size but another pattern is refused, not factored with the old one.
+  chol.analyze(A);
+  Eigen::SparseMatrix<double> other = A;
+  other.coeffRef(0, 4) = 0.1;
+  other.coeffRef(4, 0) = 0.1;
+  other.makeCompressed();
+  EXPECT_THROW(chol.factorize(other), std::invalid_argument);
+  EXPECT_EQ(chol.factorize(A), FactorizationStatus::kPositiveDefinite);
 }
 
 }  // namespace
