@@ -326,20 +326,6 @@ std::vector<int> node_ordering(const Eigen::SparseMatrix<double>& A) {
   return perm;
 }
 
-// Symbolic analysis of s with the given ordering (CHOLMOD still postorders it), or with the best of
-// the context's own orderings when `perm` is empty.
-cholmod_factor* analyze_matrix(cholmod_sparse& s, std::vector<int>& perm, cholmod_common& c) {
-  if (perm.empty()) return cholmod_analyze(&s, &c);
-  const int nmethods = c.nmethods;
-  const int ordering = c.method[0].ordering;
-  c.nmethods = 1;
-  c.method[0].ordering = CHOLMOD_GIVEN;
-  cholmod_factor* L = cholmod_analyze_p(&s, perm.data(), nullptr, 0, &c);
-  c.nmethods = nmethods;
-  c.method[0].ordering = ordering;
-  return L;
-}
-
 // Symbolic analysis of s in its own (natural) order. CHOLMOD's postordering is off: it would turn the
 // ordering into CHOLMOD_POSTORDERED, and the factorisation back into one that permutes its input.
 cholmod_factor* analyze_natural(cholmod_sparse& s, cholmod_common& c) {
@@ -393,15 +379,18 @@ void SparseCholesky::analyze(const Eigen::SparseMatrix<double>& A) {
     return std::runtime_error("SparseCholesky::analyze: CHOLMOD symbolic analysis failed (status " +
                               std::to_string(im.llt_common.status) + ")");
   };
-  // The ordering: the node graph's, or CHOLMOD's best, postordered by CHOLMOD. Then the factor of the
-  // matrix permuted by it, analysed in that order (the same elimination tree and supernodes).
-  cholmod_sparse s = view(A);
-  std::vector<int> given = node_ordering(A);
-  cholmod_factor* ordered = analyze_matrix(s, given, im.llt_common);
-  if (ordered == nullptr) throw failed();
-  const int* perm = static_cast<const int*>(ordered->Perm);
-  im.perm.assign(perm, perm + A.rows());
-  cholmod_free_factor(&ordered, &im.llt_common);
+  // The ordering, postordered: the node graph's (postordered on the nodes, which makes its expansion a
+  // postorder of the DOFs), or else CHOLMOD's best. Then the factor of the matrix permuted by it,
+  // analysed in that order.
+  im.perm = node_ordering(A);
+  if (im.perm.empty()) {
+    cholmod_sparse s = view(A);
+    cholmod_factor* ordered = cholmod_analyze(&s, &im.llt_common);
+    if (ordered == nullptr) throw failed();
+    const int* perm = static_cast<const int*>(ordered->Perm);
+    im.perm.assign(perm, perm + A.rows());
+    cholmod_free_factor(&ordered, &im.llt_common);
+  }
   im.permute_pattern(A);
   cholmod_sparse permuted = im.permuted_view();
   im.llt = analyze_natural(permuted, im.llt_common);
