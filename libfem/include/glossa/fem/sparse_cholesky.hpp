@@ -54,8 +54,9 @@ class SparseCholesky {
   /// matrix and std::runtime_error when CHOLMOD fails.
   void analyze(const Eigen::SparseMatrix<double>& A);
 
-  /// Numeric factorisation of `A`, which must have the pattern given to analyze(). Returns the status
-  /// (never throws for a numerically bad matrix).
+  /// Numeric factorisation of `A`, which must have the pattern given to analyze() (a compressed matrix
+  /// with another number of entries throws std::invalid_argument; std::logic_error before analyze()).
+  /// Returns the status (never throws for a numerically bad matrix).
   FactorizationStatus factorize(const Eigen::SparseMatrix<double>& A);
 
   /// Solves A x = b with the last factor; b and x are n × k (k ≥ 1). Throws std::logic_error when no
