@@ -810,10 +810,7 @@ void FrontCollider::local_query(const MeshBvh& a, const MeshBvh& b, CollisionRes
   ++stamp_;
   // Motion clocks of the nodes over the moved vertices, the same values as the full update gives (it adds
   // exact zeros everywhere else).
-  for (const int v : moved_) {
-    vertex_motion_[v] = (local_.col(v) - previous_local_.col(v)).norm();
-    vertex_stamp_[v] = stamp_;
-  }
+  for (const int v : moved_) vertex_stamp_[v] = stamp_;
   auto motion_of = [&](int v) { return vertex_stamp_[v] == stamp_ ? vertex_motion_[v] : 0.0; };
   const Eigen::Matrix3Xi& F = a.faces();
   dirty_.clear();
@@ -1075,14 +1072,22 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
   R_ = pose_b.linear();
   t_ = pose_b.translation();
   identity_ = is_identity(pose_b);
-  // The deforming vertices in b's frame: displacements there are the motion relative to b.
+  // The deforming vertices in b's frame: displacements there are the motion relative to b. local_ holds
+  // them as of the last query and is brought up to date vertex by vertex, with each one's motion.
   const Eigen::Matrix3Xd& X = a.vertices();
-  if (local_.cols() != X.cols()) local_.resize(3, X.cols());
-  if (identity_) {
-    local_ = X;
-  } else {
-    const Eigen::Matrix3d Rt = R_.transpose();
-    for (Eigen::Index v = 0; v < X.cols(); ++v) local_.col(v) = Rt * (X.col(v) - t_);
+  const Eigen::Index n = X.cols();
+  const Eigen::Matrix3d Rt = R_.transpose();
+  auto in_b = [&](Eigen::Index v) -> Eigen::Vector3d {
+    return identity_ ? Eigen::Vector3d(X.col(v)) : Eigen::Vector3d(Rt * (X.col(v) - t_));
+  };
+  auto move_vertex = [&](Eigen::Index v) {
+    const Eigen::Vector3d x = in_b(v);
+    vertex_motion_[v] = (x - local_.col(v)).norm();
+    local_.col(v) = x;
+  };
+  if (local_.cols() != n) {
+    local_.resize(3, n);
+    restart_ = true;
   }
   if (!restart_ && clock_[0] > kClockLimit * a.node(0).radius) restart_ = true;
   if (!restart_ && front_.size() - dead_ > options_.regrow_factor * std::max(front_base_, kMinFrontBase))
@@ -1091,6 +1096,10 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
   next_.clear();
   next_planes_.clear();
   if (restart_) {
+    if (identity_)
+      local_ = X;
+    else
+      for (Eigen::Index v = 0; v < n; ++v) local_.col(v) = in_b(v);
     front_.clear();
     planes_.clear();
     chain_next_.clear();
@@ -1120,21 +1129,31 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
     // where they were in b's frame, tests them again (the triangle test runs in the world frame).
     const bool same_pose = pose_b.matrix() == previous_pose_.matrix();
     if (same_pose) {
+      // The vertices that moved in b's frame are those that moved in the world. When a's vertices changed
+      // once since the last query, the tree lists them; otherwise they are compared.
       moved_.clear();
-      const std::size_t limit = static_cast<std::size_t>(X.cols() / kLocalFraction);
-      for (Eigen::Index v = 0; v < X.cols() && moved_.size() <= limit; ++v)
-        if (local_.col(v) != previous_local_.col(v)) moved_.push_back(static_cast<int>(v));
-      if (moved_.size() <= limit) {
+      const std::size_t limit = static_cast<std::size_t>(n / kLocalFraction);
+      bool local = true;
+      if (a.version() == a_version_ + 1) {
+        const std::vector<int>& changed = a.changed_vertices();
+        local = changed.size() <= limit;
+        if (local) moved_.assign(changed.begin(), changed.end());
+      } else if (a.version() != a_version_) {
+        for (Eigen::Index v = 0; v < n && moved_.size() <= limit; ++v)
+          if (in_b(v) != local_.col(v)) moved_.push_back(static_cast<int>(v));
+        local = moved_.size() <= limit;
+      }
+      if (local) {
+        for (const int v : moved_) move_vertex(v);
         local_query(a, b, result);
-        local_.swap(previous_local_);
+        a_version_ = a.version();
         statistics_.front_pairs = static_cast<int>(front_.size() - dead_);
         result_ = nullptr;
         return;
       }
     }
     // Motion clocks: the largest displacement under each node in this query, summed over queries.
-    for (Eigen::Index v = 0; v < X.cols(); ++v)
-      vertex_motion_[v] = (local_.col(v) - previous_local_.col(v)).norm();
+    for (Eigen::Index v = 0; v < n; ++v) move_vertex(v);
     const Eigen::Matrix3Xi& F = a.faces();
     for (Eigen::Index f = 0; f < F.cols(); ++f)
       node_motion_[leaf_of_face_[f]] =
@@ -1149,7 +1168,7 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
       if (!within_budget(front_[p], same_pose)) visit(p);
   }
   append_next();
-  local_.swap(previous_local_);
+  a_version_ = a.version();
   previous_pose_ = pose_b;
   statistics_.front_pairs = static_cast<int>(front_.size() - dead_);
   result_ = nullptr;

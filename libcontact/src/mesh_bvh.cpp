@@ -89,7 +89,11 @@ void MeshBvh::build() {
   for (int f = 0; f < m; ++f)
     for (int c = 0; c < 3; ++c) vertex_leaves_[fill[F_(c, f)]++] = leaf_of_face[f];
   node_changed_.assign(num_bvs, 0);
-  vertex_changed_.assign(n, 0);
+  // A build changes every vertex, as far as caches built on the tree can tell.
+  changed_vertices_.resize(n);
+  for (int v = 0; v < n; ++v) changed_vertices_[v] = v;
+  scratch_vertices_.clear();
+  scratch_vertices_.reserve(n);
   refit_boxes();
 }
 
@@ -105,30 +109,30 @@ void MeshBvh::set_vertices(const Eigen::Matrix3Xd& V) {
   if (V.cols() != V_.cols())
     throw std::invalid_argument("MeshBvh::set_vertices: " + std::to_string(V.cols()) +
                                 " vertices given, the tree has " + std::to_string(V_.cols()));
-  bool any = false;
-  for (Eigen::Index v = 0; v < V.cols(); ++v) {
-    const bool changed = V.col(v) != V_.col(v);
-    vertex_changed_[v] = changed;
-    any = any || changed;
-  }
-  if (!any) return;  // same shape: the boxes (fitted or not) stay as they are
-  V_ = V;
+  const Eigen::Index n = V.cols();
+  // Both lists have room for all n vertices since the build: no allocation.
+  scratch_vertices_.clear();
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (V.col(v) != V_.col(v)) scratch_vertices_.push_back(static_cast<int>(v));
+  // Same shape: the boxes (fitted or not) and the last change stay as they are.
+  if (scratch_vertices_.empty()) return;
+  changed_vertices_.swap(scratch_vertices_);
   ++version_;
-  if (std::all_of(vertex_changed_.begin(), vertex_changed_.end(), [](char c) { return c != 0; })) {
+  fitted_ = false;
+  if (static_cast<Eigen::Index>(changed_vertices_.size()) == n) {
     // A general deformation (the common case between time steps): every node changed.
+    V_ = V;
     std::fill(node_changed_.begin(), node_changed_.end(), version_);
-    fitted_ = false;
     return;
   }
   // The leaves around the changed vertices and their ancestors, up to the first one already marked (its
   // ancestors are then marked too).
-  for (Eigen::Index v = 0; v < V.cols(); ++v) {
-    if (!vertex_changed_[v]) continue;
+  for (const int v : changed_vertices_) {
+    V_.col(v) = V.col(v);
     for (int k = vertex_leaf_offsets_[v]; k < vertex_leaf_offsets_[v + 1]; ++k)
       for (int i = vertex_leaves_[k]; i >= 0 && node_changed_[i] != version_; i = parent_[i])
         node_changed_[i] = version_;
   }
-  fitted_ = false;
 }
 
 void MeshBvh::refit() {

@@ -287,7 +287,10 @@ TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
   Eigen::Isometry3d pose = random_pose(rng, Eigen::Vector3d(0.03, 0.0, 0.0), 0.0, 0.0);
   int local_rounds = 0, few_rounds = 0, total_pairs = 0;
   long split_before = 0;
-  auto query = [&](const char* what, int step, int round) {
+  // `between`, when given, is set before X: the tree then changes twice between two queries, so the
+  // collider cannot take the tree's list of changed vertices and compares them itself.
+  auto query = [&](const char* what, int step, int round, const Eigen::Matrix3Xd* between = nullptr) {
+    if (between != nullptr) tree.set_vertices(*between);
     tree.set_vertices(X);
     collider.collide(tree, rigid_tree, pose, front);
     reference_tree.refit(X);
@@ -318,8 +321,16 @@ TEST(FrontCollider, LocalQueriesBetweenProjectionRoundsEqualBruteForce) {
       const bool many = round == 4 && step % 5 == 0;
       const int moved = many ? n / 6 : 1 + vertex(rng) % 12;
       const double size = round == 3 ? 2e-3 : (round == 2 ? 1e-5 : 3e-4);
-      for (int k = 0; k < moved; ++k) X.col(vertex(rng)) += size * Eigen::Vector3d(u(rng), u(rng), u(rng));
-      query(many ? "many vertices" : "few vertices", step, round);
+      const Eigen::Matrix3Xd before = X;
+      Eigen::Matrix3Xd half = X;
+      for (int k = 0; k < moved; ++k) {
+        const int v = vertex(rng);
+        X.col(v) += size * Eigen::Vector3d(u(rng), u(rng), u(rng));
+        if (k < moved / 2) half.col(v) = X.col(v);
+      }
+      // Round 3 sets the tree twice; round 1 of every third step moves nothing at all (no new version).
+      if (round == 1 && step % 3 == 0) X = before;
+      query(many ? "many vertices" : "few vertices", step, round, round == 3 ? &half : nullptr);
       const long local_now = collider.statistics().local_queries;
       if (many) {
         ASSERT_EQ(local_now, local_before) << "step " << step;
@@ -416,8 +427,14 @@ TEST(MeshBvh, PartialChangesRefitOnlyTheirNodesAndEqualAFullRefit) {
       for (int k = 0; k < 3; ++k) X.col(vertex(rng)) += Eigen::Vector3d(1e-3, -2e-3, 5e-4);
     }
     const long version = lazy.version();
+    const Eigen::Matrix3Xd before = lazy.vertices();
     lazy.set_vertices(X);
     EXPECT_EQ(lazy.version(), version + 1);
+    // The tree lists exactly the vertices that differ, in increasing order.
+    std::vector<int> differ;
+    for (int v = 0; v < X.cols(); ++v)
+      if (X.col(v) != before.col(v)) differ.push_back(v);
+    EXPECT_EQ(lazy.changed_vertices(), differ) << "step " << step;
     eager.refit(X);
     // A full refit: every vertex differs from the previous shape, so every node is redone.
     full.refit(X.array() + 1e-3);
@@ -432,14 +449,18 @@ TEST(MeshBvh, PartialChangesRefitOnlyTheirNodesAndEqualAFullRefit) {
     }
     EXPECT_TRUE(eager.is_fitted());
   }
-  // Setting the same vertices again changes nothing: no new version, the fit state stays.
+  // Setting the same vertices again changes nothing: no new version, the fit state and the last change
+  // stay.
   const long version = eager.version();
+  const std::vector<int> last_change = eager.changed_vertices();
   eager.set_vertices(X);
   EXPECT_EQ(eager.version(), version);
   EXPECT_TRUE(eager.is_fitted());
+  EXPECT_EQ(eager.changed_vertices(), last_change);
   const long builds = eager.build_count();
   eager.rebuild(X);
   EXPECT_EQ(eager.build_count(), builds + 1);
+  EXPECT_EQ(eager.changed_vertices().size(), static_cast<std::size_t>(X.cols()));  // a build changes all
 }
 
 TEST(MeshBvh, NodeByNodeFitEqualsFullRefit) {

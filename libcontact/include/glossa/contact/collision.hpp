@@ -296,7 +296,8 @@ class FrontCollider {
   std::vector<double> node_motion_;  // per node of a: largest vertex displacement in this query [m]
   std::vector<std::pair<int, int>> inner_order_;  // inner nodes of a and first child, children first
   std::vector<double> vertex_motion_;
-  Eigen::Matrix3Xd local_, previous_local_;  // a's vertices in b's frame: this query, the last one
+  Eigen::Matrix3Xd local_;  // a's vertices in b's frame as of the last query, then of this one
+  long a_version_ = -1;     // a.version() at the last query
   Eigen::Isometry3d previous_pose_ = Eigen::Isometry3d::Identity();
   std::vector<int> ignored_list_;
   std::vector<char> ignored_;      // per face of a

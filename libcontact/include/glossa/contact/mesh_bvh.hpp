@@ -70,6 +70,11 @@ class MeshBvh {
   /// the tree can tell that it moved.
   long version() const { return version_; }
 
+  /// The vertices that changed at the last change of version(): those set_vertices() or refit(V) found
+  /// different (compared exactly), in increasing order; all of them after a build or rebuild(). A cache
+  /// that saw version() − 1 thus knows what moved without comparing every vertex again.
+  const std::vector<int>& changed_vertices() const { return changed_vertices_; }
+
   /// Counts the builds of the tree (construction and rebuild()): node ids and axes stay the same between
   /// two builds, so that caches of node pairs can tell when they have to start afresh.
   long build_count() const { return build_count_; }
@@ -135,10 +140,11 @@ class MeshBvh {
   bool fitted_ = true;
   long version_ = 0;
   long build_count_ = 0;
-  std::vector<long> node_version_;  // version_ of the vertices each box was last fitted to
-  std::vector<long> node_changed_;  // version_ at which a vertex under the node last changed
-  std::vector<char> vertex_changed_;
-  std::vector<int> parent_;                               // per node, −1 for the root
+  std::vector<long> node_version_;     // version_ of the vertices each box was last fitted to
+  std::vector<long> node_changed_;     // version_ at which a vertex under the node last changed
+  std::vector<int> changed_vertices_;  // see changed_vertices()
+  std::vector<int> scratch_vertices_;  // the list set_vertices() builds before it knows a change happened
+  std::vector<int> parent_;            // per node, −1 for the root
   std::vector<int> vertex_leaf_offsets_, vertex_leaves_;  // leaves of the faces around each vertex (CSR)
 };
 
