@@ -154,6 +154,26 @@ bool segment_triangle(const Vec3& a, const Vec3& b, int sa, int sb, const Vec3 t
   return !(has_neg && has_pos);
 }
 
+// Turns the corner order `order` (a cyclic rotation, so the orientation stays) so that its first corner is
+// alone on its side of a plane, given the corners' sides `side` (not all equal): the one strictly above
+// the other two when there is one, otherwise the one strictly below them. Returns true in the second case,
+// when the other triangle's orientation must be reversed.
+bool lone_corner(const int side[3], int order[3]) {
+  for (int k = 0; k < 3; ++k) {
+    if (side[k] > side[(k + 1) % 3] && side[k] > side[(k + 2) % 3]) {
+      for (int i = 0; i < 3; ++i) order[i] = (k + i) % 3;
+      return false;
+    }
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (side[k] < side[(k + 1) % 3] && side[k] < side[(k + 2) % 3]) {
+      for (int i = 0; i < 3; ++i) order[i] = (k + i) % 3;
+      return true;
+    }
+  }
+  return false;  // not reached: three sides that are not all equal have a strict maximum or minimum
+}
+
 bool segment_triangle(const Vec3& a, const Vec3& b, const Vec3 t[3], const Vec3& normal) {
   const PlaneOrientation plane(t[0], t[1], t[2]);
   return segment_triangle(a, b, plane(a), plane(b), t, normal);
@@ -215,13 +235,21 @@ bool triangles_intersect(const Vec3& p0, const Vec3& p1, const Vec3& p2, const V
   }
   if ((sq[0] == 0 && sq[1] == 0 && sq[2] == 0) || (sp[0] == 0 && sp[1] == 0 && sp[2] == 0))
     return coplanar_triangles(p, q, np.norm() >= nq.norm() ? np : nq);
-  // Two non-coplanar triangles meet in a segment whose ends lie on edges of one of them, so one of the
-  // six edges meets the other triangle.
-  for (int i = 0; i < 3; ++i)
-    if (segment_triangle(p[i], p[(i + 1) % 3], sp[i], sp[(i + 1) % 3], q, nq)) return true;
-  for (int i = 0; i < 3; ++i)
-    if (segment_triangle(q[i], q[(i + 1) % 3], sq[i], sq[(i + 1) % 3], p, np)) return true;
-  return false;
+  // Each triangle cuts the other's plane along a segment of the planes' common line; the triangles meet
+  // when the two segments overlap. Following Guigue and Devillers (2003), this takes two orientation
+  // determinants once each triangle is turned so that its first corner is alone on its side of the other's
+  // plane, and the other triangle's orientation is reversed when that side is the negative one.
+  int a[3] = {0, 1, 2}, b[3] = {0, 1, 2};
+  const bool flip_q = lone_corner(sp, a);
+  const int sq_turned[3] = {sq[0], sq[flip_q ? 2 : 1], sq[flip_q ? 1 : 2]};
+  if (flip_q) std::swap(b[1], b[2]);
+  int c[3] = {0, 1, 2};
+  const bool flip_p = lone_corner(sq_turned, c);
+  const int bq[3] = {b[c[0]], b[c[1]], b[c[2]]};
+  if (flip_p) std::swap(a[1], a[2]);
+  const Vec3 &u0 = p[a[0]], &u1 = p[a[1]], &u2 = p[a[2]];
+  const Vec3 &v0 = q[bq[0]], &v1 = q[bq[1]], &v2 = q[bq[2]];
+  return orientation_sign(u1, v0, u0, v1) <= 0 && orientation_sign(u0, v0, u2, v2) <= 0;
 }
 
 }  // namespace glossa::contact

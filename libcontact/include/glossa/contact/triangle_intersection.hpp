@@ -23,8 +23,9 @@ int orientation_sign(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const E
                      const Eigen::Vector3d& d);
 
 /// True when the closed triangles (p0, p1, p2) and (q0, q1, q2) (points in any consistent unit) share at
-/// least one point, up to the relative tolerance. Coplanar pairs are tested in the plane; zero-area
-/// triangles are tested as the segment they span.
+/// least one point, up to the relative tolerance. Pairs that cut each other's planes are decided by the
+/// interval test of Guigue & Devillers (two orientation determinants); coplanar pairs are tested in the
+/// plane; zero-area triangles are tested as the segment they span.
 bool triangles_intersect(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& p2,
                          const Eigen::Vector3d& q0, const Eigen::Vector3d& q1, const Eigen::Vector3d& q2);
 
