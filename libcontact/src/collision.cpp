@@ -1096,10 +1096,7 @@ void FrontCollider::collide(MeshBvh& a, const MeshBvh& b, const Eigen::Isometry3
   next_.clear();
   next_planes_.clear();
   if (restart_) {
-    if (identity_)
-      local_ = X;
-    else
-      for (Eigen::Index v = 0; v < n; ++v) local_.col(v) = in_b(v);
+    for (Eigen::Index v = 0; v < n; ++v) local_.col(v) = in_b(v);
     front_.clear();
     planes_.clear();
     chain_next_.clear();

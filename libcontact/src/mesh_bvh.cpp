@@ -2,6 +2,7 @@
 #include <glossa/contact/mesh_bvh.hpp>
 #include <glossa/contact/triangle_mesh.hpp>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -91,7 +92,7 @@ void MeshBvh::build() {
   node_changed_.assign(num_bvs, 0);
   // A build changes every vertex, as far as caches built on the tree can tell.
   changed_vertices_.resize(n);
-  for (int v = 0; v < n; ++v) changed_vertices_[v] = v;
+  std::iota(changed_vertices_.begin(), changed_vertices_.end(), 0);
   scratch_vertices_.clear();
   scratch_vertices_.reserve(n);
   refit_boxes();

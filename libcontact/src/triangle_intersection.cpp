@@ -239,12 +239,10 @@ bool triangles_intersect(const Vec3& p0, const Vec3& p1, const Vec3& p2, const V
   // when the two segments overlap. Following Guigue and Devillers (2003), this takes two orientation
   // determinants once each triangle is turned so that its first corner is alone on its side of the other's
   // plane, and the other triangle's orientation is reversed when that side is the negative one.
-  int a[3] = {0, 1, 2}, b[3] = {0, 1, 2};
-  const bool flip_q = lone_corner(sp, a);
-  const int sq_turned[3] = {sq[0], sq[flip_q ? 2 : 1], sq[flip_q ? 1 : 2]};
-  if (flip_q) std::swap(b[1], b[2]);
-  int c[3] = {0, 1, 2};
-  const bool flip_p = lone_corner(sq_turned, c);
+  int a[3] = {0, 1, 2}, b[3] = {0, 1, 2}, c[3] = {0, 1, 2};
+  if (lone_corner(sp, a)) std::swap(b[1], b[2]);
+  const int sq_b[3] = {sq[b[0]], sq[b[1]], sq[b[2]]};
+  const bool flip_p = lone_corner(sq_b, c);
   const int bq[3] = {b[c[0]], b[c[1]], b[c[2]]};
   if (flip_p) std::swap(a[1], a[2]);
   const Vec3 &u0 = p[a[0]], &u1 = p[a[1]], &u2 = p[a[2]];
