@@ -930,15 +930,13 @@ void FrontCollider::compact() {
 }
 
 // Whether separated pair e, whose clock has used up its gap, is still separated by its plane: the
-// distance of the vertices under e.i (in b's frame) from the plane, less the safety allowance and 1e-12
-// of the offsets (far above the rounding of dot products of coordinates), is then its new gap.
+// distance of the vertices under e.i (in b's frame) from the plane (whose offset already has the safety
+// allowance taken off), less 1e-12 of the farthest one's offset (far above the rounding of dot products
+// of coordinates), is then its new gap.
 bool FrontCollider::renew_by_plane(Entry& e, const Plane& plane) {
   if (!(plane.offset > -kInfinity)) return false;
   const double farthest = farthest_vertex(e.i, plane.n);
-  const double allowance =
-      kGapSafety * (qa_->node(e.i).radius + b_->node(static_cast<int>(e.code & kNodeMask)).radius) +
-      1e-12 * (std::abs(plane.offset) + std::abs(farthest));
-  const double left = plane.offset - farthest - allowance;
+  const double left = plane.offset - farthest - 1e-12 * std::abs(farthest);
   if (!(left > 0.0)) return false;
   e.budget = clock_[e.i] + left;
   ++statistics_.renewed_pairs;
@@ -956,24 +954,28 @@ void FrontCollider::separated(int i, int j, double gap, const Eigen::Vector3d& w
     if (length > 0.0) {
       for (int k = 0; k < 3; ++k) plane.n[k] = n[k] / length;
       const Eigen::Vector3d u(plane.n[0], plane.n[1], plane.n[2]);
-      // The faces of j lie at least gap / |axis| beyond the farthest vertex along the unit normal, and
-      // beyond their nearest corner (b's boxes and vertices are in b's frame; for j with more than
-      // kNearFaces faces, beyond the near side of j's box): the larger of the two leaves the pair the
-      // more room.
+      // The faces of j lie beyond their nearest corner along the unit normal (b's vertices are in b's
+      // frame): the largest offset there is, so for j with at most kNearFaces faces it is the offset.
+      // For larger j, whose corners would cost more than they give, the faces lie beyond the near side
+      // of j's box and at least gap / |axis| beyond the farthest vertex under i: the larger of the two.
+      // The safety allowance (of the gap, with the radii as of this test) comes off the offset here, once,
+      // rather than at every renewal.
       const MeshBvh::Node& nb = b_->node(j);
-      double near;
+      double offset;
       if (nb.num_faces <= kNearFaces) {
         const Eigen::Matrix3Xd& Vb = b_->vertices();
         const Eigen::Matrix3Xi& Fb = b_->faces();
-        near = kInfinity;
+        offset = kInfinity;
         for (int q = nb.first_face; q < nb.first_face + nb.num_faces; ++q) {
           const int f = b_->leaf_order()[q];
-          near = std::min({near, u.dot(Vb.col(Fb(0, f))), u.dot(Vb.col(Fb(1, f))), u.dot(Vb.col(Fb(2, f)))});
+          offset =
+              std::min({offset, u.dot(Vb.col(Fb(0, f))), u.dot(Vb.col(Fb(1, f))), u.dot(Vb.col(Fb(2, f)))});
         }
       } else {
-        near = u.dot(nb.box.To) - (nb.box.axis.transpose() * u).cwiseAbs().dot(nb.box.extent);
+        const double near = u.dot(nb.box.To) - (nb.box.axis.transpose() * u).cwiseAbs().dot(nb.box.extent);
+        offset = std::max(farthest_vertex(i, plane.n) + gap / length, near);
       }
-      plane.offset = std::max(farthest_vertex(i, plane.n) + gap / length, near);
+      plane.offset = offset - kGapSafety * (qa_->node(i).radius + nb.radius) - 1e-12 * std::abs(offset);
     }
   }
   next_planes_.push_back(plane);

@@ -186,7 +186,8 @@ struct FrontColliderOptions {
 ///    frame (so poses of `b` are covered): no vertex under i has moved by more than C_i(now) − C_i(then)
 ///    since the test. While that is below g, no face under i can touch a face under j, and the pair is kept
 ///    untested. When i has at most 256 faces, the pair also keeps the plane beyond which the faces under j
-///    lay: normal to the gap's axis, at the offset of the farthest vertex under i plus g. Once the clock
+///    lay: normal to the gap's axis, at the nearest corner of j's faces (j with at most 16 faces), or else
+///    at the farther of the near side of j's box and the farthest vertex under i plus g. Once the clock
 ///    has used up g, the vertices' current distance from that plane (one dot product each) is the
 ///    pair's new gap while it is positive, and the pair is kept: faces that moved along the plane (a
 ///    tongue rising past the teeth) keep their pairs without a test. Otherwise the pair is tested again
@@ -252,8 +253,8 @@ class FrontCollider {
   }
   // The separating plane of the front pair at the same position, read only when the clock has used up
   // its gap (so kept apart from the scanned entries): unit normal n in b's frame, pointing from the faces
-  // under i to those under j, which all lie at n · x >= offset (−∞: no plane, when i has more than 256
-  // faces or the pair is an overlapping leaf pair).
+  // under i to those under j, which all lie at n · x >= offset plus the safety allowance (−∞: no plane,
+  // when i has more than 256 faces or the pair is an overlapping leaf pair).
   struct Plane {
     double n[3] = {0.0, 0.0, 0.0};
     double offset = -std::numeric_limits<double>::infinity();
