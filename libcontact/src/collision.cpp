@@ -955,11 +955,11 @@ void FrontCollider::separated(int i, int j, double gap, const Eigen::Vector3d& w
       for (int k = 0; k < 3; ++k) plane.n[k] = n[k] / length;
       const Eigen::Vector3d u(plane.n[0], plane.n[1], plane.n[2]);
       // The faces of j lie beyond their nearest corner along the unit normal (b's vertices are in b's
-      // frame): the largest offset there is, so for j with at most kNearFaces faces it is the offset.
-      // For larger j, whose corners would cost more than they give, the faces lie beyond the near side
-      // of j's box and at least gap / |axis| beyond the farthest vertex under i: the larger of the two.
-      // The safety allowance (of the gap, with the radii as of this test) comes off the offset here, once,
-      // rather than at every renewal.
+      // frame), and no valid offset lies farther: for j with at most kNearFaces faces that corner is the
+      // offset. For larger j, whose corners would cost more than they give, the faces lie beyond the near
+      // side of j's box and at least gap / |axis| beyond the farthest vertex under i: the larger of the
+      // two. The safety allowance (kGapSafety of the two radii as of this test, and 1e-12 of the offset)
+      // comes off the offset here, once, rather than at every renewal.
       const MeshBvh::Node& nb = b_->node(j);
       double offset;
       if (nb.num_faces <= kNearFaces) {
